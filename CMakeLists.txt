@@ -1,0 +1,85 @@
+cmake_minimum_required(VERSION 3.18)
+project(seapkm VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SEAPKM_BUILD_PYTHON "Build the Python module (set by pip install)" OFF)
+option(SEAPKM_BUILD_TESTS "Build the C++ tests" OFF)
+option(SEAPKM_BUILD_BENCHMARKS "Build the C++ benchmarks" OFF)
+
+# Eigen: a system or user-given installation, else the headers of PyPI cmeel-eigen in the
+# running Python environment (so `pip install .` needs nothing else).
+find_package(Eigen3 3.3 CONFIG QUIET)
+if(NOT Eigen3_FOUND)
+  find_package(Python 3.9 COMPONENTS Interpreter REQUIRED)
+  execute_process(
+    COMMAND "${Python_EXECUTABLE}" -c
+            "import os, sys; print(';'.join(os.path.join(p, 'cmeel.prefix') for p in sys.path if os.path.isdir(os.path.join(p, 'cmeel.prefix'))))"
+    OUTPUT_VARIABLE SEAPKM_CMEEL_PREFIX OUTPUT_STRIP_TRAILING_WHITESPACE)
+  list(APPEND CMAKE_PREFIX_PATH ${SEAPKM_CMEEL_PREFIX})
+  find_package(Eigen3 3.3 CONFIG REQUIRED)
+endif()
+
+add_library(seapkm STATIC
+  cpp/src/chain_model.cpp
+  cpp/src/forward_kinematics.cpp
+  cpp/src/twist_derivatives.cpp
+  cpp/src/jacobian_derivatives.cpp
+  cpp/src/inverse_dynamics_dt.cpp
+  cpp/src/pkm_model.cpp
+  cpp/src/platform_motion.cpp
+  cpp/src/ups_inverse_kinematics.cpp
+  cpp/src/limb_inverse_kinematics.cpp
+  cpp/src/actuator_forces.cpp
+  cpp/src/sea_feedforward.cpp)
+add_library(seapkm::seapkm ALIAS seapkm)
+target_include_directories(seapkm PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(seapkm PUBLIC Eigen3::Eigen)
+target_compile_features(seapkm PUBLIC cxx_std_17)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(seapkm PRIVATE -Wall -Wextra)
+endif()
+
+if(SEAPKM_BUILD_PYTHON)
+  find_package(Python 3.9 COMPONENTS Interpreter Development.Module REQUIRED)
+  execute_process(COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
+                  OUTPUT_VARIABLE nanobind_ROOT OUTPUT_STRIP_TRAILING_WHITESPACE)
+  find_package(nanobind CONFIG REQUIRED)
+  nanobind_add_module(_core NB_STATIC
+    python/bindings/module.cpp
+    python/bindings/chain_bindings.cpp
+    python/bindings/pkm_bindings.cpp)
+  target_link_libraries(_core PRIVATE seapkm)
+  install(TARGETS _core LIBRARY DESTINATION seapkm)
+endif()
+
+if(SEAPKM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests/cpp)
+endif()
+
+if(SEAPKM_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+
+# CMake package: find_package(seapkm CONFIG) -> seapkm::seapkm
+if(NOT SEAPKM_BUILD_PYTHON)
+  include(GNUInstallDirs)
+  include(CMakePackageConfigHelpers)
+  install(TARGETS seapkm EXPORT seapkmTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY cpp/include/seapkm DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(EXPORT seapkmTargets NAMESPACE seapkm:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/seapkm)
+  configure_package_config_file(cmake/seapkmConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/seapkmConfig.cmake
+                                INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/seapkm)
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/seapkmConfigVersion.cmake
+                                   COMPATIBILITY SameMajorVersion)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/seapkmConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/seapkmConfigVersion.cmake
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/seapkm)
+endif()

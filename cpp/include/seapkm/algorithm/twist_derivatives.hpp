@@ -1,0 +1,16 @@
+// Body-fixed twists of all bodies and their time derivatives up to third order (forward recursion,
+// algorithm.md section 3), from d/dt Ad_{C_k,k-1} = -dq_k ad_{X_k} Ad_{C_k,k-1}.
+#pragma once
+
+#include "seapkm/algorithm/forward_kinematics.hpp"
+
+namespace seapkm {
+
+// Requires forward_kinematics(q) first. Fills V, dV, d2V, d3V; `order` in 0..3 is the highest twist
+// derivative wanted (order 3 needs d4q; lower orders ignore the higher inputs). With
+// include_gravity, the base has the apparent acceleration (0; -g), so dV.. carry gravity.
+void twist_derivatives(const ChainModel& model, ChainData& data, const ConstVectorRef& dq,
+                       const ConstVectorRef& d2q, const ConstVectorRef& d3q, const ConstVectorRef& d4q,
+                       int order, bool include_gravity) noexcept;
+
+}  // namespace seapkm

@@ -1,0 +1,129 @@
+#include "seapkm/algorithm/actuator_forces.hpp"
+
+#include <cmath>
+
+#include "seapkm/algorithm/inverse_dynamics_dt.hpp"
+#include "seapkm/algorithm/limb_inverse_kinematics.hpp"
+
+namespace seapkm {
+
+const char* to_string(PkmStatus status) noexcept {
+  switch (status) {
+    case PkmStatus::ok: return "ok";
+    case PkmStatus::non_finite_input: return "non-finite platform motion";
+    case PkmStatus::unreachable: return "pose out of reach";
+    case PkmStatus::ik_not_converged: return "inverse kinematics did not converge";
+    case PkmStatus::joint_limit: return "joint limit exceeded";
+    case PkmStatus::limb_singular: return "limb Jacobian near singular";
+    case PkmStatus::actuation_singular: return "actuator matrix near singular (actuation singularity)";
+  }
+  return "unknown";
+}
+
+void platform_wrench(const PkmModel& model, PkmData& data) noexcept {
+  const SpatialInertia& M = model.platform_inertia;
+  // apparent gravity in the platform frame and its derivatives: dG = -ad_V G
+  Vector6 G = Vector6::Zero();
+  G.tail<3>() = -(data.C_p.R.transpose() * model.gravity);
+  const Vector6 dG = -ad_apply(data.V_p, G);
+  const Vector6 d2G = -ad_apply(data.dV_p, G) - ad_apply(data.V_p, dG);
+  const Vector6 MV = M.apply(data.V_p);
+  const Vector6 MdV = M.apply(data.dV_p);
+  const Vector6 Md2V = M.apply(data.d2V_p);
+  data.W_p = M.apply(data.dV_p + G) - ad_dual_apply(data.V_p, MV);
+  data.dW_p = M.apply(data.d2V_p + dG) - ad_dual_apply(data.V_p, MdV) - ad_dual_apply(data.dV_p, MV);
+  data.d2W_p = M.apply(data.d3V_p + d2G) - ad_dual_apply(data.V_p, Md2V) - 2.0 * ad_dual_apply(data.dV_p, MdV) -
+               ad_dual_apply(data.d2V_p, MV);
+}
+
+PkmStatus actuator_forces(const PkmModel& model, PkmData& data, const PkmOptions& options) noexcept {
+  data.status = PkmStatus::ok;
+  data.failed_limb = data.failed_joint = -1;
+  data.failed_value = 0.0;
+  if (!data.C_p.R.allFinite() || !data.C_p.r.allFinite() || !data.V_p.allFinite() || !data.dV_p.allFinite() ||
+      !data.d2V_p.allFinite() || !data.d3V_p.allFinite()) {
+    data.status = PkmStatus::non_finite_input;
+    return data.status;
+  }
+  platform_wrench(model, data);
+  data.b = data.W_p;
+  data.db = data.dW_p;
+  data.d2b = data.d2W_p;
+
+  for (int l = 0; l < model.L; ++l) {
+    // kinematics: position, then velocity .. snap
+    PkmStatus s = limb_position_ik(model, data, l, options);
+    if (s != PkmStatus::ok) return s;
+    s = limb_higher_order_ik(model, data, l, options);
+    if (s != PkmStatus::ok) return s;
+
+    // limb inverse dynamics and its derivatives (the platform is a separate body: no tip wrench)
+    const ChainModel& chain = model.limbs[l];
+    ChainData& cd = data.limb[l];
+    twist_derivatives(chain, cd, data.dq.col(l), data.d2q.col(l), data.d3q.col(l), data.d4q.col(l), 3, true);
+    inverse_dynamics_backward(chain, cd, data.dq.col(l), data.d2q.col(l), TipWrench(), 2);
+
+    // w = J^-T Q and a = J^-T e_a with their derivatives, one LU for all
+    const auto luT = data.limb_lu[l].transpose();
+    const Matrix6 dJT = cd.dJ.transpose();
+    const Matrix6 d2JT = cd.d2J.transpose();
+    const Vector6 Q = cd.Q, dQ = cd.dQ, d2Q = cd.d2Q;
+    const Vector6 w = luT.solve(Q);
+    const Vector6 dw = luT.solve(dQ - dJT * w);
+    const Vector6 d2w = luT.solve(d2Q - 2.0 * dJT * dw - d2JT * w);
+    const Vector6 e_a = Vector6::Unit(model.actuated[l]);
+    const Vector6 a = luT.solve(e_a);
+    Vector6 da = luT.solve(dJT * a);
+    da = -da;
+    Vector6 d2a = luT.solve(2.0 * dJT * da + d2JT * a);
+    d2a = -d2a;
+    data.A.col(l) = a;
+    data.dA.col(l) = da;
+    data.d2A.col(l) = d2a;
+    data.b += w;
+    data.db += dw;
+    data.d2b += d2w;
+
+    const int k = model.actuated[l];
+    data.theta[l] = data.q(k, l);
+    data.dtheta[l] = data.dq(k, l);
+    data.d2theta[l] = data.d2q(k, l);
+  }
+
+  data.A_lu.compute(data.A);
+  data.actuation_condition = 1.0 / data.A_lu.rcond();
+  if (!(data.actuation_condition <= options.max_condition)) {
+    data.status = PkmStatus::actuation_singular;
+    data.failed_value = data.actuation_condition;
+    return data.status;
+  }
+  data.u = data.A_lu.solve(data.b);
+  data.du = data.A_lu.solve(data.db - data.dA * data.u);
+  data.d2u = data.A_lu.solve(data.d2b - 2.0 * data.dA * data.du - data.d2A * data.u);
+  sea_feedforward(model, data);
+  data.warm = true;
+  return PkmStatus::ok;
+}
+
+PkmStatus solve_task_sample(const PkmModel& model, PkmData& data, const TaskDerivatives& x,
+                            const PkmOptions& options) noexcept {
+  if (!x.allFinite()) {
+    data.status = PkmStatus::non_finite_input;
+    return data.status;
+  }
+  platform_motion(model, data, x);
+  return actuator_forces(model, data, options);
+}
+
+PkmStatus solve_pose_sample(const PkmModel& model, PkmData& data, const Pose& C_p, const Vector6& V_p,
+                            const Vector6& dV_p, const Vector6& d2V_p, const Vector6& d3V_p,
+                            const PkmOptions& options) noexcept {
+  data.C_p = C_p;
+  data.V_p = V_p;
+  data.dV_p = dV_p;
+  data.d2V_p = d2V_p;
+  data.d3V_p = d3V_p;
+  return actuator_forces(model, data, options);
+}
+
+}  // namespace seapkm

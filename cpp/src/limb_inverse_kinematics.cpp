@@ -1,0 +1,100 @@
+#include "seapkm/algorithm/limb_inverse_kinematics.hpp"
+
+#include <cmath>
+
+#include "seapkm/algorithm/jacobian_derivatives.hpp"
+
+namespace seapkm {
+
+namespace {
+
+// pose error of the terminal frame, in the terminal frame: (log(R_n^T R_p); R_n^T (r_p - r_n))
+Vector6 pose_error(const Pose& C_n, const Pose& C_p) noexcept {
+  Vector6 e;
+  e.head<3>() = log_so3(C_n.R.transpose() * C_p.R);
+  e.tail<3>() = C_n.R.transpose() * (C_p.r - C_n.r);
+  return e;
+}
+
+PkmStatus fail(PkmData& data, PkmStatus status, int l, int joint, double value) noexcept {
+  data.status = status;
+  data.failed_limb = l;
+  data.failed_joint = joint;
+  data.failed_value = value;
+  return status;
+}
+
+}  // namespace
+
+PkmStatus limb_position_ik(const PkmModel& model, PkmData& data, int l, const PkmOptions& options) noexcept {
+  const ChainModel& chain = model.limbs[l];
+  ChainData& cd = data.limb[l];
+  Vector6 q = data.q.col(l);
+  const int n = chain.n;
+
+  if (model.ups[l].valid) {
+    Vector6 q_closed;
+    if (!ups_position_ik(chain, model.ups[l], model.platform_home, data.C_p, q, q_closed))
+      return fail(data, PkmStatus::unreachable, l, -1, 0.0);
+    q = q_closed;
+  }
+  // Newton on the forward kinematics: polishes the closed form, solves general limbs
+  double residual = INFINITY;
+  for (int it = 0; it <= options.newton_max_iterations; ++it) {
+    forward_kinematics(chain, cd, q);
+    const Vector6 e = pose_error(cd.C[n - 1], data.C_p);
+    residual = e.norm();
+    if (!std::isfinite(residual)) break;
+    if (residual <= options.newton_tolerance || it == options.newton_max_iterations) break;
+    terminal_jacobian(chain, cd);
+    const Matrix6 J = cd.J;
+    Eigen::PartialPivLU<Matrix6>& lu = data.limb_lu[l];
+    lu.compute(J);
+    const Vector6 step = lu.solve(e);
+    if (!step.allFinite()) break;
+    // limit the step so a far-off guess does not jump branches
+    const double scale = std::min(1.0, 0.5 / std::max(step.cwiseAbs().maxCoeff(), 1e-300));
+    q += scale * step;
+  }
+  // a converged Newton may still have landed on a configuration beyond reach: check the residual
+  if (!(residual <= std::max(options.newton_tolerance, 1e-9) * 100.0)) {
+    return fail(data, model.ups[l].valid ? PkmStatus::unreachable : PkmStatus::ik_not_converged, l, -1,
+                residual);
+  }
+  if (options.check_joint_limits) {
+    for (int k = 0; k < n; ++k)
+      if (q[k] < chain.lower[k] || q[k] > chain.upper[k]) return fail(data, PkmStatus::joint_limit, l, k, q[k]);
+  }
+  data.q.col(l) = q;
+  terminal_jacobian(chain, cd);
+  return PkmStatus::ok;
+}
+
+PkmStatus limb_higher_order_ik(const PkmModel& model, PkmData& data, int l, const PkmOptions& options) noexcept {
+  const ChainModel& chain = model.limbs[l];
+  ChainData& cd = data.limb[l];
+  Eigen::PartialPivLU<Matrix6>& lu = data.limb_lu[l];
+  const Matrix6 J = cd.J;
+  lu.compute(J);
+  const double cond = 1.0 / lu.rcond();
+  data.limb_condition[l] = cond;
+  if (!(cond <= options.max_condition)) return fail(data, PkmStatus::limb_singular, l, -1, cond);
+
+  // each order needs the Jacobian derivatives of the orders below it: interleave
+  const Vector6 dq = lu.solve(data.V_p);
+  data.dq.col(l) = dq;
+  jacobian_derivatives(chain, cd, data.dq.col(l), data.d2q.col(l), data.d3q.col(l), 1);
+  const Matrix6 dJ = cd.dJ;
+  const Vector6 d2q = lu.solve(data.dV_p - dJ * dq);
+  data.d2q.col(l) = d2q;
+  jacobian_derivatives(chain, cd, data.dq.col(l), data.d2q.col(l), data.d3q.col(l), 2);
+  const Matrix6 d2J = cd.d2J;
+  const Vector6 d3q = lu.solve(data.d2V_p - 2.0 * dJ * d2q - d2J * dq);
+  data.d3q.col(l) = d3q;
+  jacobian_derivatives(chain, cd, data.dq.col(l), data.d2q.col(l), data.d3q.col(l), 3);
+  const Matrix6 d3J = cd.d3J;
+  data.d4q.col(l) = lu.solve(data.d3V_p - 3.0 * dJ * d3q - 3.0 * d2J * d2q - d3J * dq);
+  return PkmStatus::ok;
+}
+
+}  // namespace seapkm

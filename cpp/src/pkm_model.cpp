@@ -1,0 +1,144 @@
+#include "seapkm/model/pkm_model.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace seapkm {
+
+namespace {
+
+[[noreturn]] void fail(const std::string& where, const std::string& what) {
+  throw std::invalid_argument(where + ": " + what);
+}
+
+// The virtual chain whose joint values are the task coordinates (x, y, z, a, b, c):
+// C_p = Trans(p0 + (x, y, z)) R_home Rx(a) Ry(b) Rz(c).
+ChainModel make_task_chain(const Pose& home) {
+  std::vector<JointSpec> joints(6);
+  for (int k = 0; k < 3; ++k) {
+    joints[k].type = JointType::prismatic;
+    joints[k].axis = Vector3::Unit(k);
+    joints[3 + k].type = JointType::revolute;
+    joints[3 + k].axis = home.R.col(k);
+    joints[3 + k].point = home.r;
+  }
+  return ChainModel(joints, std::vector<BodySpec>(6), Vector3::Zero(), home);
+}
+
+// distance between two lines (p1 + s e1, p2 + t e2) and the midpoint of the common perpendicular
+double line_distance(const Vector3& p1, const Vector3& e1, const Vector3& p2, const Vector3& e2,
+                     Vector3* midpoint) {
+  const Vector3 n = e1.cross(e2);
+  const double nn = n.squaredNorm();
+  if (nn < 1e-12) return (p2 - p1).cross(e1).norm();  // parallel
+  const Vector3 d = p2 - p1;
+  const double s = d.cross(e2).dot(n) / nn;
+  const double t = d.cross(e1).dot(n) / nn;
+  const Vector3 a = p1 + s * e1, b = p2 + t * e2;
+  *midpoint = 0.5 * (a + b);
+  return (a - b).norm();
+}
+
+UpsGeometry detect_ups(const ChainModel& chain, const Pose& platform_home) {
+  UpsGeometry g;
+  if (chain.n != 6) return g;
+  const JointType R = JointType::revolute, P = JointType::prismatic;
+  const JointType pattern[6] = {R, R, P, R, R, R};
+  for (int k = 0; k < 6; ++k)
+    if (chain.type[k] != pattern[k]) return g;
+  const auto& j = chain.joint_specs;
+  const double tol = 1e-9;
+  Vector3 b, s, s2;
+  if (line_distance(j[0].point, j[0].axis, j[1].point, j[1].axis, &b) > tol) return g;
+  if (j[0].axis.cross(j[1].axis).norm() < 1e-6) return g;
+  if (line_distance(j[3].point, j[3].axis, j[4].point, j[4].axis, &s) > tol) return g;
+  if (line_distance(j[4].point, j[4].axis, j[5].point, j[5].axis, &s2) > tol) return g;
+  if ((s - s2).norm() > tol) return g;
+  const Vector3 leg = s - b;
+  const double len = leg.norm();
+  if (len < 1e-6) return g;
+  const Vector3 d = leg / len;
+  if (d.cross(j[2].axis).norm() > 1e-9) return g;  // the P axis must lie along the leg
+  g.valid = true;
+  g.base_center = b;
+  g.platform_point = platform_home.inverse().act(s);
+  g.home_length = len;
+  g.home_direction = d;
+  g.prismatic_sign = d.dot(j[2].axis) > 0.0 ? 1.0 : -1.0;
+  return g;
+}
+
+}  // namespace
+
+PkmModel::PkmModel(const std::vector<LimbSpec>& limb_specs, const PlatformSpec& platform,
+                   const std::vector<ActuatorSpec>& actuators, const Vector3& gravity_)
+    : gravity(gravity_), platform_home(platform.home), platform_spec(platform),
+      task_chain(make_task_chain(platform.home)) {
+  if (!gravity.allFinite()) fail("gravity", "not finite");
+  if (static_cast<int>(limb_specs.size()) != kPlatformDof) {
+    std::ostringstream s;
+    s << "expected " << kPlatformDof << " limbs for a spatial PKM (one actuator per platform DOF), got "
+      << limb_specs.size();
+    fail("limbs", s.str());
+  }
+  if (actuators.size() != limb_specs.size()) {
+    std::ostringstream s;
+    s << "expected one actuator per limb (" << limb_specs.size() << "), got " << actuators.size();
+    fail("actuators", s.str());
+  }
+  {
+    const Matrix3 RtR = platform.home.R.transpose() * platform.home.R;
+    if (!platform.home.R.allFinite() || (RtR - Matrix3::Identity()).cwiseAbs().maxCoeff() > 1e-9)
+      fail("platform.rpy", "home orientation is not a rotation");
+    if (!platform.home.r.allFinite()) fail("platform.position", "not finite");
+    BodySpec body{platform.mass, platform.com, platform.inertia};
+    validate_body(body, "platform");
+    platform_inertia = SpatialInertia::from_com(platform.mass, platform.com, platform.inertia);
+  }
+  L = static_cast<int>(limb_specs.size());
+  limbs.reserve(L);
+  for (int l = 0; l < L; ++l) {
+    const LimbSpec& spec = limb_specs[l];
+    const std::string where = "limbs[" + std::to_string(l) + "]";
+    limb_names.push_back(spec.name.empty() ? "limb" + std::to_string(l + 1) : spec.name);
+    if (static_cast<int>(spec.joints.size()) != kPlatformDof) {
+      std::ostringstream s;
+      s << "expected " << kPlatformDof << " one-DOF joints (a square limb Jacobian), got " << spec.joints.size();
+      fail(where + ".joints", s.str());
+    }
+    try {
+      limbs.emplace_back(spec.joints, spec.bodies, gravity, platform.home);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(where + "." + e.what());
+    }
+    if (spec.actuated < 0 || spec.actuated >= static_cast<int>(spec.joints.size()))
+      fail(where + ".joints", "exactly one joint must be marked actuated");
+    actuated.push_back(spec.actuated);
+    // loop closure: an optional platform attachment point must lie on the last joint's axis at home
+    if (spec.attach) {
+      const JointSpec& last = limbs.back().joint_specs.back();
+      const Vector3 p = platform.home.act(*spec.attach);
+      const double dist = last.type == JointType::revolute ? (p - last.point).cross(last.axis).norm() : 0.0;
+      if (!(dist <= 1e-6)) {
+        std::ostringstream s;
+        s << "the limb does not close at home: attachment point is " << dist
+          << " m from the last joint's axis (tolerance 1e-6 m)";
+        fail(where + ".attach", s.str());
+      }
+    }
+    ups.push_back(detect_ups(limbs.back(), platform.home));
+    const ActuatorSpec& a = actuators[l];
+    const std::string aw = "actuators[" + std::to_string(l) + "]";
+    if (!(a.stiffness > 0.0) || !std::isfinite(a.stiffness)) fail(aw + ".stiffness", "must be positive and finite");
+    if (!(a.motor_inertia > 0.0) || !std::isfinite(a.motor_inertia))
+      fail(aw + ".motor_inertia", "must be positive and finite");
+    if (!(a.motor_damping >= 0.0) || !std::isfinite(a.motor_damping))
+      fail(aw + ".motor_damping", "must be non-negative and finite");
+    stiffness[l] = a.stiffness;
+    motor_inertia[l] = a.motor_inertia;
+    motor_damping[l] = a.motor_damping;
+  }
+}
+
+}  // namespace seapkm

@@ -1,0 +1,13 @@
+// The compiled core of the seapkm Python package (private; re-exported by seapkm/__init__.py).
+#include <nanobind/nanobind.h>
+
+namespace nb = nanobind;
+
+void bind_chain(nb::module_& m);
+void bind_pkm(nb::module_& m);
+
+NB_MODULE(_core, m) {
+  m.doc() = "seapkm compiled core";
+  bind_chain(m);
+  bind_pkm(m);
+}
