@@ -1,0 +1,45 @@
+# seapkm: `make demo` runs the torso example end to end, `make test` builds and runs all tests.
+# Everything goes into an isolated virtual environment (.venv) made from the system python3.
+
+PYTHON ?= python3
+VENV   ?= .venv
+PY     := $(VENV)/bin/python
+CPP_BUILD := build/cpp
+JOBS   ?= 2
+
+.PHONY: all install cpp test test-cpp test-python demo bench clean
+
+all: install
+
+$(VENV)/.deps: requirements-dev.txt
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -r requirements-dev.txt
+	touch $@
+
+# the Python package (C++ core built by scikit-build-core, incremental in build/)
+install: $(VENV)/.deps
+	$(PY) -m pip install -q --no-build-isolation .
+
+# the C++ library and its GoogleTest suite
+cpp: $(VENV)/.deps
+	cmake -S . -B $(CPP_BUILD) -DCMAKE_BUILD_TYPE=Release -DSEAPKM_BUILD_TESTS=ON \
+	      -DPython_EXECUTABLE=$(abspath $(PY)) > /dev/null
+	cmake --build $(CPP_BUILD) -j$(JOBS)
+
+test-cpp: cpp
+	cd $(CPP_BUILD) && ctest --output-on-failure -j$(JOBS)
+
+test-python: install
+	$(PY) -m pytest -q
+
+test: test-cpp test-python
+
+demo: install
+	$(VENV)/bin/seapkm demo
+
+bench: install
+	$(PY) benchmarks/run.py
+
+clean:
+	rm -rf build out
