@@ -1,0 +1,197 @@
+"""Solve a PKM along a trajectory: u, du, d2u, limb IK to fourth order and the SEA feed-forward.
+
+All samples are computed in C++ in one call (Solver.solve_task_batch); Python only shapes arrays.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import time
+
+import numpy as np
+
+from seapkm import _core
+from seapkm.io_utils import atomic_write_text
+from seapkm.pkm import Pkm
+from seapkm.trajectory import TASK_NAMES, Trajectory
+
+__all__ = ["Solver", "Results", "SolveError", "solve", "SolverOptions"]
+
+
+class SolveError(ValueError):
+    """A sample could not be solved (unreachable, limit, singular, non-finite); names the time."""
+
+    def __init__(self, message, index=None, time=None):
+        super().__init__(message)
+        self.index = index
+        self.time = time
+
+
+def SolverOptions(max_condition: float = 1e8, newton_max_iterations: int = 50, newton_tolerance: float = 1e-12,
+                  check_joint_limits: bool = True):
+    """Options of the C++ solver: condition-number threshold (limb Jacobians and actuator matrix)
+    above which a sample fails, Newton settings, joint/stroke limit checks."""
+    o = _core.PkmOptions()
+    o.max_condition = float(max_condition)
+    o.newton_max_iterations = int(newton_max_iterations)
+    o.newton_tolerance = float(newton_tolerance)
+    o.check_joint_limits = bool(check_joint_limits)
+    return o
+
+
+# batch keys with shape (N, L)
+ACTUATOR_FIELDS = ("theta", "dtheta", "d2theta", "u", "du", "d2u", "qm", "dqm", "d2qm", "tau", "deflection",
+                   "limb_condition")
+JOINT_FIELDS = ("q", "dq", "d2q", "d3q", "d4q")
+
+
+class Results:
+    """Named arrays over the samples of a solved trajectory.
+
+    Attributes: ``t`` (N,), ``x`` (N, 5, 6) task coordinates and derivatives, per actuator (N, L):
+    ``theta, dtheta, d2theta, u, du, d2u, qm, dqm, d2qm, tau, deflection, limb_condition``,
+    ``actuation_condition`` (N,), per limb joint (N, L, 6): ``q .. d4q``, ``platform_pose`` (N, 4, 4),
+    ``platform_twist`` (N, 4, 6) = V_p, dV_p, d2V_p, d3V_p (platform frame), ``seconds_per_sample``.
+    """
+
+    def __init__(self, model: Pkm, t, x, arrays: dict, seconds_per_sample: float):
+        self.model = model
+        self.t = t
+        self.x = x
+        for key, value in arrays.items():
+            setattr(self, key, value)
+        self.seconds_per_sample = seconds_per_sample
+        self._arrays = arrays
+
+    def __getitem__(self, key):
+        return getattr(self, key)
+
+    def keys(self):
+        return ["t", "x", *self._arrays.keys()]
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """The CSV columns by name (docs/formats.md)."""
+        cols = {"t": self.t}
+        for j, name in enumerate(TASK_NAMES):
+            cols[name] = self.x[:, 0, j]
+        L = self.model.n_limbs
+        for i in range(L):
+            n = i + 1
+            for key in ("theta", "dtheta", "d2theta", "u", "du", "d2u", "qm", "dqm", "d2qm", "tau"):
+                cols[f"{key}_{n}"] = getattr(self, key)[:, i]
+        for i in range(L):
+            cols[f"cond_J_{i + 1}"] = self.limb_condition[:, i]
+        cols["cond_A"] = self.actuation_condition
+        return cols
+
+    def to_csv(self, path: str) -> None:
+        """Write results.csv whole or not at all."""
+        cols = self.columns()
+        data = np.column_stack(list(cols.values()))
+        buf = io.StringIO()
+        buf.write(",".join(cols.keys()) + "\n")
+        np.savetxt(buf, data, delimiter=",", fmt="%.17g")
+        atomic_write_text(path, buf.getvalue())
+
+
+class Solver:
+    """One model, one workspace: the single-sample call for control loops and batch calls.
+
+    Not thread-safe: use one Solver per thread (they may share one model).
+    """
+
+    def __init__(self, model: Pkm, options=None):
+        self.model = model
+        self._solver = _core.Solver(model._model)
+        if options is not None:
+            self._solver.options = options
+
+    @property
+    def options(self):
+        return self._solver.options
+
+    def reset(self):
+        """Forget the warm start (next IK starts from the home configuration)."""
+        self._solver.reset()
+
+    def solve_task(self, x) -> dict:
+        """One sample: x (5, 6) task coordinates and derivatives -> dict of (L,) arrays.
+
+        The inverse kinematics is warm-started from the previous call.
+        """
+        x = _check_task(x, single=True)
+        out = self._solver.solve_task_batch(x[None])
+        if out["failed_index"] >= 0:
+            raise SolveError(out["message"])
+        return {k: (v[0] if isinstance(v, np.ndarray) else v) for k, v in out.items()
+                if k not in ("failed_index", "message")}
+
+    def solve_task_batch(self, x, t=None) -> dict:
+        """x (N, 5, 6) -> dict of arrays; raises SolveError naming the first failing sample."""
+        x = _check_task(x)
+        out = self._solver.solve_task_batch(x)
+        _raise_on_failure(out, t)
+        return out
+
+    def solve_pose_batch(self, poses, twists, t=None) -> dict:
+        """poses (N, 4, 4), twists (N, 4, 6) = V_p, dV_p, d2V_p, d3V_p in the platform frame."""
+        poses = np.ascontiguousarray(np.asarray(poses, dtype=float))
+        twists = np.ascontiguousarray(np.asarray(twists, dtype=float))
+        if poses.ndim != 3 or poses.shape[1:] != (4, 4):
+            raise ValueError(f"poses: expected shape (N, 4, 4), got {poses.shape}")
+        if twists.shape != (poses.shape[0], 4, 6):
+            raise ValueError(f"twists: expected shape ({poses.shape[0]}, 4, 6), got {twists.shape}")
+        for name, a in (("poses", poses), ("twists", twists)):
+            if not np.all(np.isfinite(a)):
+                i = int(np.argwhere(~np.isfinite(a))[0][0])
+                raise ValueError(f"{name}: non-finite value in sample {i}")
+        out = self._solver.solve_pose_batch(poses, twists)
+        _raise_on_failure(out, t)
+        return out
+
+    def limb_body_poses(self) -> np.ndarray:
+        """(L, 6, 4, 4) world poses of every limb body at the last solved sample."""
+        return self._solver.limb_body_poses()
+
+    def limb_forces(self) -> np.ndarray:
+        """(3, L, 6): Q, dQ, d2Q of every limb at the last solved sample."""
+        return self._solver.limb_wrenches()
+
+
+def _check_task(x, single=False) -> np.ndarray:
+    a = np.asarray(x, dtype=float)
+    want = (5, 6) if single else None
+    if single:
+        if a.shape != want:
+            raise ValueError(f"x: expected shape (5, 6) (x and 4 derivatives of 6 task coordinates), got {a.shape}")
+    elif a.ndim != 3 or a.shape[1:] != (5, 6):
+        raise ValueError(f"x: expected shape (N, 5, 6), got {a.shape}")
+    if not np.all(np.isfinite(a)):
+        idx = np.argwhere(~np.isfinite(a))[0]
+        where = f"sample {int(idx[0])}" if not single else "x"
+        raise ValueError(f"x: non-finite value in {where}")
+    return np.ascontiguousarray(a)
+
+
+def _raise_on_failure(out: dict, t) -> None:
+    i = out["failed_index"]
+    if i < 0:
+        return
+    when = f"sample {i}" + (f" (t = {float(t[i]):.6g} s)" if t is not None else "")
+    raise SolveError(f"{when}: {out['message']}", index=i, time=None if t is None else float(t[i]))
+
+
+def solve(model: Pkm, trajectory: Trajectory, options=None, times=None) -> Results:
+    """Solve the model along the trajectory at its output times (or the given times)."""
+    t = trajectory.times() if times is None else np.asarray(times, dtype=float)
+    x = trajectory.derivatives(t)
+    if not np.all(np.isfinite(x)):
+        i = int(np.argwhere(~np.isfinite(x))[0][0])
+        raise SolveError(f"sample {i} (t = {t[i]:.6g} s): non-finite task coordinates", index=i, time=float(t[i]))
+    solver = Solver(model, options)
+    start = time.perf_counter()
+    out = solver.solve_task_batch(x, t)
+    elapsed = time.perf_counter() - start
+    arrays = {k: v for k, v in out.items() if k not in ("failed_index", "message")}
+    return Results(model, t, x, arrays, elapsed / max(len(t), 1))

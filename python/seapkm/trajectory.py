@@ -1,0 +1,178 @@
+"""Platform trajectories in task coordinates x = (x, y, z, a, b, c) with analytic time derivatives
+up to fourth order (the inverse dynamics' second derivative needs the platform's fourth).
+
+Kinds (docs/formats.md): ``sinusoid``, ``point-to-point`` (rest-to-rest, C^4), ``samples``
+(a CSV fitted by a quintic-or-higher smoothing spline, see seapkm.samples_trajectory).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+import yaml
+
+from seapkm._validate import as_number, as_vector, fail
+
+__all__ = ["Trajectory", "Sinusoid", "PointToPoint", "load_trajectory", "trajectory_from_dict", "TrajectoryError"]
+
+TASK_NAMES = ("x", "y", "z", "a", "b", "c")
+
+
+class TrajectoryError(ValueError):
+    """A trajectory file or dict that does not follow the schema."""
+
+
+class Trajectory:
+    """Base class: subclasses implement derivatives(t) -> (N, 5, 6)."""
+
+    kind = "?"
+    duration: float
+    rate: float
+
+    def times(self) -> np.ndarray:
+        """Output sample times t = 0, 1/rate, ..., duration."""
+        n = int(math.floor(self.duration * self.rate + 1e-9)) + 1
+        return np.arange(n) / self.rate
+
+    def derivatives(self, t) -> np.ndarray:
+        """(N, 5, 6): x and its first four time derivatives at times t."""
+        raise NotImplementedError
+
+    def __call__(self, t) -> np.ndarray:
+        return self.derivatives(t)
+
+
+class Sinusoid(Trajectory):
+    """x_k(t) = offset_k + amplitude_k sin(omega_k t + phase_k)."""
+
+    kind = "sinusoid"
+
+    def __init__(self, offset, amplitude, omega, phase, duration, rate):
+        self.offset = as_vector(offset, 6, "offset")
+        self.amplitude = as_vector(amplitude, 6, "amplitude")
+        self.omega = as_vector(omega, 6, "omega")
+        self.phase = as_vector(phase, 6, "phase")
+        self.duration = as_number(duration, "duration", positive=True)
+        self.rate = as_number(rate, "rate", positive=True)
+
+    def derivatives(self, t) -> np.ndarray:
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        out = np.empty((t.size, 5, 6))
+        arg = self.omega[None, :] * t[:, None] + self.phase[None, :]
+        for k in range(5):
+            # d^k/dt^k sin(w t + phi) = w^k sin(w t + phi + k pi / 2)
+            out[:, k, :] = self.amplitude * self.omega**k * np.sin(arg + k * np.pi / 2)
+        out[:, 0, :] += self.offset
+        return out
+
+    def to_dict(self) -> dict:
+        return {"seapkm": 1, "kind": self.kind, "duration": self.duration, "rate": self.rate,
+                "offset": self.offset.tolist(), "amplitude": self.amplitude.tolist(),
+                "omega": self.omega.tolist(), "phase": self.phase.tolist()}
+
+
+# s(tau) = 126 tau^5 - 420 tau^6 + 540 tau^7 - 315 tau^8 + 70 tau^9: s(0) = 0, s(1) = 1, and the
+# first four derivatives vanish at both ends, so joined segments are C^4 (rest-to-rest).
+_BLEND = np.polynomial.Polynomial([0, 0, 0, 0, 0, 126, -420, 540, -315, 70])
+_BLEND_DERIVS = [_BLEND.deriv(k) for k in range(5)]
+
+
+class PointToPoint(Trajectory):
+    """Rest-to-rest motion through waypoints with given segment durations, C^4 smooth.
+
+    Each segment blends between consecutive waypoints with the 9th-order polynomial above, with
+    zero velocity, acceleration, jerk and snap at every waypoint. Before the first and after the
+    last waypoint the platform rests; ``duration`` defaults to the sum of the segment durations.
+    """
+
+    kind = "point-to-point"
+
+    def __init__(self, waypoints, durations, rate, duration=None):
+        w = np.asarray(waypoints, dtype=object)
+        if not isinstance(waypoints, (list, tuple, np.ndarray)) or len(waypoints) < 2:
+            fail("waypoints", "expected a list of at least 2 waypoints of 6 task coordinates")
+        self.waypoints = np.array([as_vector(p, 6, f"waypoints[{i}]") for i, p in enumerate(waypoints)])
+        if not isinstance(durations, (list, tuple, np.ndarray)):
+            fail("durations", "expected a list of segment durations")
+        if len(durations) != len(self.waypoints) - 1:
+            fail("durations", f"expected {len(self.waypoints) - 1} segment durations (one per segment), got {len(durations)}")
+        self.durations = np.array([as_number(d, f"durations[{i}]", positive=True) for i, d in enumerate(durations)])
+        self.rate = as_number(rate, "rate", positive=True)
+        total = float(self.durations.sum())
+        self.duration = total if duration is None else as_number(duration, "duration", positive=True)
+        self.starts = np.concatenate([[0.0], np.cumsum(self.durations)])
+        del w
+
+    def derivatives(self, t) -> np.ndarray:
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        out = np.zeros((t.size, 5, 6))
+        seg = np.clip(np.searchsorted(self.starts, t, side="right") - 1, 0, len(self.durations) - 1)
+        T = self.durations[seg]
+        tau = np.clip((t - self.starts[seg]) / T, 0.0, 1.0)
+        delta = self.waypoints[seg + 1] - self.waypoints[seg]
+        for k in range(5):
+            factor = _BLEND_DERIVS[k](tau) / T**k
+            out[:, k, :] = factor[:, None] * delta
+        out[:, 0, :] += self.waypoints[seg]
+        return out
+
+    def to_dict(self) -> dict:
+        return {"seapkm": 1, "kind": self.kind, "rate": self.rate, "duration": self.duration,
+                "waypoints": self.waypoints.tolist(), "durations": self.durations.tolist()}
+
+
+_KEYS = {
+    "sinusoid": {"seapkm", "kind", "duration", "rate", "offset", "amplitude", "omega", "phase", "description"},
+    "point-to-point": {"seapkm", "kind", "duration", "rate", "waypoints", "durations", "description"},
+    "samples": {"seapkm", "kind", "duration", "rate", "file", "columns", "smoothing", "degree", "description"},
+}
+
+
+def trajectory_from_dict(d: dict, base_dir: str = ".") -> Trajectory:
+    if not isinstance(d, dict):
+        raise TrajectoryError("trajectory: expected a mapping at the top level")
+    try:
+        if d.get("seapkm") != 1:
+            fail("seapkm", f"expected format version 1, got {d.get('seapkm')!r}")
+        kind = d.get("kind")
+        if kind not in _KEYS:
+            fail("kind", f"expected one of {', '.join(sorted(_KEYS))}, got {kind!r}")
+        for key in d:
+            if key not in _KEYS[kind]:
+                fail(str(key), f"unknown field for kind '{kind}' (allowed: {', '.join(sorted(_KEYS[kind]))})")
+
+        def need(key):
+            if key not in d:
+                fail(key, "missing")
+            return d[key]
+
+        if kind == "sinusoid":
+            return Sinusoid(d.get("offset", [0] * 6), need("amplitude"), need("omega"), d.get("phase", [0] * 6),
+                            need("duration"), need("rate"))
+        if kind == "point-to-point":
+            return PointToPoint(need("waypoints"), need("durations"), need("rate"), d.get("duration"))
+        from seapkm.samples_trajectory import SamplesTrajectory
+
+        return SamplesTrajectory.from_dict(d, base_dir)
+    except ValueError as e:
+        if isinstance(e, TrajectoryError):
+            raise
+        raise TrajectoryError(str(e)) from None
+
+
+def load_trajectory(path: str) -> Trajectory:
+    """Read and validate a trajectory file (YAML, docs/formats.md)."""
+    path = os.fspath(path)
+    try:
+        with open(path, encoding="utf-8") as f:
+            d = yaml.safe_load(f)
+    except OSError as e:
+        raise TrajectoryError(f"{path}: cannot read trajectory file ({e.strerror})") from None
+    except yaml.YAMLError as e:
+        raise TrajectoryError(f"{path}: malformed YAML: {e}") from None
+    try:
+        return trajectory_from_dict(d, os.path.dirname(os.path.abspath(path)))
+    except TrajectoryError as e:
+        raise TrajectoryError(f"{path}: {e}") from None
