@@ -19,7 +19,12 @@ __all__ = [
 ]
 __version__ = "0.1.0"
 
-from seapkm.gough_stewart import anchors_on_circle, gough_stewart, gough_stewart_spec  # noqa: E402
+from seapkm.gough_stewart import (  # noqa: E402
+    anchors_on_circle,
+    gough_stewart,
+    gough_stewart_spec,
+    hexapod_anchor_angles,
+)
 from seapkm.pkm import ModelError, Pkm, load_model, model_from_dict  # noqa: E402
 from seapkm.solve import Results, SolveError, Solver, SolverOptions, solve  # noqa: E402
 from seapkm.trajectory import (  # noqa: E402
@@ -33,6 +38,6 @@ from seapkm.trajectory import (  # noqa: E402
 
 __all__ += [
     "Pkm", "ModelError", "load_model", "model_from_dict", "gough_stewart", "gough_stewart_spec",
-    "anchors_on_circle", "Solver", "SolverOptions", "Results", "SolveError", "solve", "Trajectory", "Sinusoid",
+    "anchors_on_circle", "hexapod_anchor_angles", "Solver", "SolverOptions", "Results", "SolveError", "solve", "Trajectory", "Sinusoid",
     "PointToPoint", "TrajectoryError", "load_trajectory", "trajectory_from_dict",
 ]

@@ -12,7 +12,7 @@ import numpy as np
 
 from seapkm.pkm import Pkm, model_from_dict, rpy_matrix
 
-__all__ = ["gough_stewart", "gough_stewart_spec", "anchors_on_circle", "cylinder_inertia"]
+__all__ = ["gough_stewart", "gough_stewart_spec", "anchors_on_circle", "hexapod_anchor_angles", "cylinder_inertia"]
 
 
 def anchors_on_circle(radius: float, angles_deg, z: float = 0.0) -> np.ndarray:
@@ -27,6 +27,22 @@ def paired_angles(centres_deg, half_spacing_deg) -> list[float]:
     for c in centres_deg:
         out += [c - half_spacing_deg, c + half_spacing_deg]
     return out
+
+
+def hexapod_anchor_angles(base_half_angle: float, platform_half_angle: float, rotation: float = 0.0):
+    """Angles (degrees) of the usual 6-6 hexapod layout, ordered leg by leg.
+
+    Base pairs are centred at 0, 120, 240 degrees (+ rotation), platform pairs half-way between
+    them; each base anchor connects to the nearest platform anchor, so neighbouring legs cross
+    in a V. (Connecting every leg in the same rotational sense instead gives an actuator matrix
+    that is singular at home.)
+    """
+    base, platform = [], []
+    for c in (0.0, 120.0, 240.0):
+        c += rotation
+        base += [c - base_half_angle, c + base_half_angle]
+        platform += [c - 60.0 + platform_half_angle, c + 60.0 - platform_half_angle]
+    return base, platform
 
 
 def cylinder_inertia(mass: float, radius: float, length: float, axis) -> np.ndarray:

@@ -210,7 +210,7 @@ class Pkm:
         """Write the model file (YAML) atomically."""
         from seapkm.io_utils import atomic_write_text
 
-        atomic_write_text(path, yaml.safe_dump(_plain(self.spec), sort_keys=False))
+        atomic_write_text(path, yaml.safe_dump(_plain(self.spec), sort_keys=False, default_flow_style=None, width=120))
 
     def __repr__(self) -> str:
         return f"Pkm(name={self.name!r}, limbs={self.n_limbs})"

@@ -1,0 +1,247 @@
+"""The `seapkm` command line: parses, validates, calls the library, writes files.
+
+User mistakes are reported in one line on stderr without a traceback. Exit codes:
+0 success, 1 the computation failed (unreachable pose, limit, singularity), 2 bad input
+(usage, malformed or invalid files), 3 output could not be written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import textwrap
+
+import numpy as np
+
+EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_OUTPUT = 0, 1, 2, 3
+
+EPILOG = textwrap.dedent("""\
+    examples:
+      seapkm demo                                   # the Recupera-Reha torso example -> out/demo/
+      seapkm check examples/models/recupera_torso.yaml examples/trajectories/torso_rehab.yaml
+      seapkm solve examples/models/recupera_torso.yaml examples/trajectories/torso_rehab.yaml --out out/rehab
+      seapkm report out/rehab                        # plots and report.html from a results folder
+      seapkm solve MODEL TRAJ --out DIR --max-condition 1e4   # fail on samples near a singularity
+
+    files: docs/formats.md describes the model, trajectory and results formats.
+    """)
+
+
+class UserError(Exception):
+    """A mistake the user can fix; printed as one line."""
+
+    def __init__(self, message, code=EXIT_INPUT):
+        super().__init__(message)
+        self.code = code
+
+
+def _load(model_path, traj_path=None):
+    from seapkm.pkm import load_model
+    from seapkm.trajectory import load_trajectory
+
+    model = load_model(model_path)
+    traj = load_trajectory(traj_path) if traj_path else None
+    return model, traj
+
+
+def _options(args):
+    from seapkm.solve import SolverOptions
+
+    return SolverOptions(max_condition=args.max_condition, check_joint_limits=not args.no_limits)
+
+
+def _prepare_out_dir(path: str) -> str:
+    try:
+        os.makedirs(path, exist_ok=True)
+    except OSError as e:
+        raise UserError(f"--out {path}: cannot create the results folder ({e.strerror})", EXIT_OUTPUT) from None
+    if not os.access(path, os.W_OK):
+        raise UserError(f"--out {path}: the results folder is not writable", EXIT_OUTPUT)
+    return path
+
+
+def solve_with_progress(model, traj, options, label="solving"):
+    """Solve in chunks so a progress bar can be shown on a terminal (one C++ call per chunk)."""
+    from seapkm.solve import Results, Solver
+
+    import time
+
+    t = traj.times()
+    x = traj.derivatives(t)
+    solver = Solver(model, options)
+    show = sys.stderr.isatty() and len(t) > 2000
+    chunk = max(500, len(t) // 50) if show else len(t)
+    parts = []
+    start = time.perf_counter()
+    for lo in range(0, len(t), chunk):
+        hi = min(lo + chunk, len(t))
+        out = solver.solve_task_batch(x[lo:hi], t[lo:hi])
+        parts.append(out)
+        if show:
+            frac = hi / len(t)
+            bar = "#" * int(30 * frac)
+            sys.stderr.write(f"\r{label} [{bar:<30}] {hi}/{len(t)} samples")
+            sys.stderr.flush()
+    if show:
+        sys.stderr.write("\n")
+    elapsed = time.perf_counter() - start
+    keys = [k for k in parts[0] if k not in ("failed_index", "message")]
+    arrays = {k: np.concatenate([p[k] for p in parts]) for k in keys}
+    return Results(model, t, x, arrays, elapsed / max(len(t), 1))
+
+
+def cmd_solve(args) -> int:
+    model, traj = _load(args.model, args.trajectory)
+    out = _prepare_out_dir(args.out)
+    results = solve_with_progress(model, traj, _options(args))
+    path = os.path.join(out, "results.csv")
+    try:
+        results.to_csv(path)
+    except OSError as e:
+        raise UserError(f"{path}: cannot write ({e.strerror})", EXIT_OUTPUT) from None
+    print(f"wrote {path}: {len(results.t)} samples, {results.seconds_per_sample * 1e6:.1f} us per sample")
+    print_summary(results)
+    return EXIT_OK
+
+
+def summary_rows(results):
+    """(label, value, unit) rows of the terminal summary."""
+    unit_u = "N" if all(t == "prismatic" for t in results.model.actuated_types) else "N or N m"
+    rows = [
+        ("peak |u|", np.abs(results.u).max(), unit_u),
+        ("peak |du|", np.abs(results.du).max(), unit_u + "/s"),
+        ("peak |d2u|", np.abs(results.d2u).max(), unit_u + "/s^2"),
+        ("peak |tau|", np.abs(results.tau).max(), unit_u),
+        ("peak spring deflection |q_m - theta|", np.abs(results.deflection).max(), "m or rad"),
+        ("worst limb condition number", results.limb_condition.max(), ""),
+        ("worst actuation condition number", results.actuation_condition.max(), ""),
+        ("computation time per sample", results.seconds_per_sample * 1e6, "us"),
+    ]
+    return rows
+
+
+def print_summary(results, file=None):
+    file = file or sys.stdout
+    rows = summary_rows(results)
+    width = max(len(r[0]) for r in rows)
+    for label, value, unit in rows:
+        print(f"  {label:<{width}}  {value:12.5g} {unit}", file=file)
+
+
+def cmd_check(args) -> int:
+    from seapkm.solve import SolveError, solve
+
+    model, traj = _load(args.model, args.trajectory)
+    print(model.summary())
+    if traj is None:
+        print("model OK")
+        return EXIT_OK
+    t = traj.times()
+    print(f"trajectory: kind {traj.kind}, {len(t)} samples over {traj.duration:g} s at {traj.rate:g} Hz")
+    try:
+        results = solve(model, traj, _options(args))
+    except SolveError as e:
+        print(f"trajectory NOT OK: {e}")
+        return EXIT_FAILED
+    for l, name in enumerate(model.limb_names):
+        k = model.actuated[l]
+        lo, hi = model.joint_limits(l)[k]
+        th = results.theta[:, l]
+        margin = min(th.min() - lo, hi - th.max())
+        print(f"  {name}: actuated coordinate in [{th.min():.5g}, {th.max():.5g}], limit margin {margin:.4g}, "
+              f"worst condition number {results.limb_condition[:, l].max():.4g}")
+    print(f"  actuation condition number: worst {results.actuation_condition.max():.4g}")
+    print("trajectory OK: reachable, within limits, conditioning below the threshold")
+    return EXIT_OK
+
+
+def cmd_report(args) -> int:
+    from seapkm.report import report_from_folder
+
+    return report_from_folder(args.folder, args.model)
+
+
+def cmd_demo(args) -> int:
+    from seapkm.demo import run_demo
+
+    return run_demo(args.out)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="seapkm",
+        description="Feed-forward for series elastic actuators on parallel kinematic manipulators: limb inverse "
+        "kinematics to 4th order, actuator forces u, du, d2u and motor forces tau along a trajectory.",
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    sub = p.add_subparsers(dest="command", metavar="COMMAND")
+
+    def solver_flags(sp):
+        sp.add_argument("--max-condition", type=float, default=1e8, metavar="C",
+                        help="fail on a sample whose limb or actuator condition number exceeds C (default 1e8)")
+        sp.add_argument("--no-limits", action="store_true", help="do not check joint and stroke limits")
+
+    s = sub.add_parser("solve", help="solve a model along a trajectory and write results.csv",
+                       description="Solve MODEL along TRAJ; write DIR/results.csv (docs/formats.md).",
+                       epilog="example: seapkm solve examples/models/recupera_torso.yaml "
+                              "examples/trajectories/torso_rehab.yaml --out out/rehab")
+    s.add_argument("model")
+    s.add_argument("trajectory")
+    s.add_argument("--out", required=True, metavar="DIR")
+    solver_flags(s)
+    s.set_defaults(func=cmd_solve)
+
+    c = sub.add_parser("check", help="validate a model (and a trajectory) and print a summary",
+                       description="Validate MODEL; with TRAJ also check reachability, stroke limits and conditioning.",
+                       epilog="example: seapkm check examples/models/recupera_torso.yaml "
+                              "examples/trajectories/torso_rehab.yaml")
+    c.add_argument("model")
+    c.add_argument("trajectory", nargs="?")
+    solver_flags(c)
+    c.set_defaults(func=cmd_check)
+
+    r = sub.add_parser("report", help="plots and report.html from a results folder",
+                       description="Make PNG plots and a self-contained report.html from FOLDER/results.csv.",
+                       epilog="example: seapkm report out/rehab --model examples/models/recupera_torso.yaml")
+    r.add_argument("folder")
+    r.add_argument("--model", help="model file (default: FOLDER/model.yaml when present)")
+    r.set_defaults(func=cmd_report)
+
+    d = sub.add_parser("demo", help="run the Recupera-Reha torso example end to end",
+                       description="Solve the shipped torso example, write results, plots and report.html.",
+                       epilog="example: seapkm demo --out out/demo")
+    d.add_argument("--out", default=os.path.join("out", "demo"), metavar="DIR")
+    d.set_defaults(func=cmd_demo)
+    return p
+
+
+def main(argv=None) -> int:
+    from seapkm.pkm import ModelError
+    from seapkm.solve import SolveError
+    from seapkm.trajectory import TrajectoryError
+
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "command", None):
+        parser.print_help()
+        return EXIT_INPUT
+    try:
+        return args.func(args)
+    except UserError as e:
+        print(f"seapkm {args.command}: error: {e}", file=sys.stderr)
+        return e.code
+    except (ModelError, TrajectoryError) as e:
+        print(f"seapkm {args.command}: error: {e}", file=sys.stderr)
+        return EXIT_INPUT
+    except SolveError as e:
+        print(f"seapkm {args.command}: error: {e}", file=sys.stderr)
+        return EXIT_FAILED
+    except KeyboardInterrupt:
+        print(f"seapkm {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
