@@ -1,0 +1,146 @@
+"""Trajectories from sampled task coordinates (motion capture, a planner): a CSV fitted by a
+quintic smoothing spline per coordinate.
+
+Degree 5 makes the fit C^4 (the fourth derivative is continuous and piecewise linear), the least
+the inverse dynamics' second derivative d2u needs. Noise is amplified by each derivative, so
+the fit smooths: ``smoothing`` is FITPACK's s per coordinate (sum of squared residuals allowed);
+by default it is N * sigma^2 with the noise level sigma estimated from the data's third
+differences, and a warning says when the data is too noisy for a meaningful d2u.
+"""
+
+from __future__ import annotations
+
+import os
+import warnings
+
+import numpy as np
+
+from seapkm._validate import as_number, fail
+from seapkm.trajectory import TASK_NAMES, Trajectory
+
+__all__ = ["SamplesTrajectory", "NoisyTrajectoryWarning", "estimate_noise"]
+
+
+class NoisyTrajectoryWarning(UserWarning):
+    """The sampled trajectory is noisy: its fourth derivative (hence d2u) depends on the smoothing."""
+
+
+def estimate_noise(y: np.ndarray) -> float:
+    """Noise standard deviation of densely sampled smooth data with additive white noise.
+
+    Third differences remove a locally cubic signal; for white noise their variance is 20 sigma^2.
+    The median absolute deviation keeps the estimate robust to a few outliers.
+    """
+    d3 = np.diff(y, 3)
+    if d3.size < 3:
+        return 0.0
+    mad = np.median(np.abs(d3 - np.median(d3)))
+    return float(mad / 0.6745 / np.sqrt(20.0))
+
+
+class SamplesTrajectory(Trajectory):
+    """Quintic smoothing-spline fit of sampled task coordinates.
+
+    Parameters: t (N,) strictly increasing sample times, x (N, 6) task coordinates, rate of the
+    output samples, duration (default: the data's time span, starting at t = 0 of the output
+    relative to the first sample), smoothing (None = automatic, a number or 6 numbers).
+    """
+
+    kind = "samples"
+
+    # noise above this (m or rad) makes the fourth derivative of a fit unreliable at typical rates
+    NOISE_WARNING = 1e-5
+    # below this the data is taken as exact (interpolated)
+    NOISE_FLOOR = 1e-7
+
+    def __init__(self, t, x, rate, duration=None, smoothing=None, source="samples"):
+        from scipy.interpolate import UnivariateSpline
+
+        t = np.asarray(t, dtype=float)
+        x = np.asarray(x, dtype=float)
+        if t.ndim != 1 or x.shape != (t.size, 6):
+            fail(source, f"expected N times and (N, 6) task coordinates, got {t.shape} and {x.shape}")
+        if t.size < 8:
+            fail(source, f"need at least 8 samples for a quintic spline fit, got {t.size}")
+        if not np.all(np.isfinite(t)) or not np.all(np.isfinite(x)):
+            row = int(np.argwhere(~(np.isfinite(t)[:, None] & np.isfinite(x)))[0][0])
+            fail(source, f"non-finite value in row {row + 1}")
+        dt = np.diff(t)
+        if np.any(dt <= 0):
+            row = int(np.argmax(dt <= 0)) + 1
+            fail(source, f"times must increase strictly (row {row + 1}, t = {t[row]:g})")
+        self.rate = as_number(rate, "rate", positive=True)
+        span = float(t[-1] - t[0])
+        self.duration = span if duration is None else as_number(duration, "duration", positive=True)
+        if self.duration > span + 1e-12:
+            fail("duration", f"{self.duration:g} s is longer than the sampled data ({span:g} s)")
+        self.t0 = float(t[0])
+        if smoothing is None:
+            s = [None] * 6
+        else:
+            s = list(np.broadcast_to(np.asarray(smoothing, dtype=float), (6,)))
+        self.noise = np.array([estimate_noise(x[:, j]) for j in range(6)])
+        self.smoothing = np.zeros(6)
+        self.splines = []
+        for j in range(6):
+            sj = s[j]
+            if sj is None:
+                # below a sensor's resolution the estimate sees the signal, not noise: interpolate
+                sj = t.size * self.noise[j] ** 2 if self.noise[j] > self.NOISE_FLOOR else 0.0
+            self.smoothing[j] = sj
+            self.splines.append(UnivariateSpline(t, x[:, j], k=5, s=sj))
+        noisy = [TASK_NAMES[j] for j in range(6) if self.noise[j] > self.NOISE_WARNING]
+        if noisy:
+            warnings.warn(
+                f"{source}: noisy samples in {', '.join(noisy)} (estimated noise "
+                f"{', '.join(f'{self.noise[j]:.2g}' for j in range(6) if self.noise[j] > self.NOISE_WARNING)}); "
+                "the fitted fourth derivative and hence d2u and tau depend on the smoothing — check the plots "
+                "or filter the data",
+                NoisyTrajectoryWarning,
+                stacklevel=2,
+            )
+
+    def derivatives(self, t) -> np.ndarray:
+        t = np.atleast_1d(np.asarray(t, dtype=float)) + self.t0
+        out = np.empty((t.size, 5, 6))
+        for j, spline in enumerate(self.splines):
+            for k in range(5):
+                out[:, k, j] = spline(t, nu=k)
+        return out
+
+    @classmethod
+    def from_dict(cls, d: dict, base_dir: str = ".") -> "SamplesTrajectory":
+        if "file" not in d:
+            fail("file", "missing (a CSV of sample times and task coordinates)")
+        if "rate" not in d:
+            fail("rate", "missing")
+        path = d["file"]
+        if not isinstance(path, str):
+            fail("file", "expected a path")
+        if not os.path.isabs(path):
+            path = os.path.join(base_dir, path)
+        columns = d.get("columns", ["t", *TASK_NAMES])
+        if not isinstance(columns, list) or len(columns) != 7 or not all(isinstance(c, str) for c in columns):
+            fail("columns", "expected 7 column names: time then x, y, z, a, b, c")
+        if "degree" in d and d["degree"] != 5:
+            fail("degree", "only quintic (degree 5) fits are supported: C^4 is needed for d2u")
+        try:
+            with open(path, encoding="utf-8") as f:
+                header = f.readline().strip().split(",")
+            data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+        except OSError as e:
+            fail("file", f"cannot read {path} ({e.strerror})")
+        except ValueError as e:
+            fail("file", f"{path}: not a numeric CSV ({e})")
+        header = [h.strip() for h in header]
+        idx = []
+        for c in columns:
+            if c not in header:
+                fail("columns", f"column {c!r} not in {path} (header: {', '.join(header)})")
+            idx.append(header.index(c))
+        return cls(data[:, idx[0]], data[:, idx[1:]], d["rate"], d.get("duration"), d.get("smoothing"),
+                   source=os.path.basename(path))
+
+    def to_dict(self) -> dict:
+        return {"seapkm": 1, "kind": self.kind, "rate": self.rate, "duration": self.duration,
+                "smoothing": self.smoothing.tolist()}
