@@ -222,6 +222,10 @@ def main(argv=None) -> int:
     from seapkm.solve import SolveError
     from seapkm.trajectory import TrajectoryError
 
+    import warnings
+
+    # warnings (e.g. noisy sampled trajectories) as one line each, no source line
+    warnings.formatwarning = lambda message, category, *rest, **kw: f"seapkm: warning: {message}\n"
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "command", None):

@@ -5,7 +5,10 @@ Degree 5 makes the fit C^4 (the fourth derivative is continuous and piecewise li
 the inverse dynamics' second derivative d2u needs. Noise is amplified by each derivative, so
 the fit smooths: ``smoothing`` is FITPACK's s per coordinate (sum of squared residuals allowed);
 by default it is N * sigma^2 with the noise level sigma estimated from the data's third
-differences, and a warning says when the data is too noisy for a meaningful d2u.
+differences, and a warning says when the data is too noisy for a meaningful d2u. For noisy data
+give ``cutoff`` (Hz) instead: a least-squares quintic spline on uniform knots spaced
+1 / (2 cutoff) apart, which passes motion below the cutoff and keeps the fourth derivative of the
+noise small (a regression spline acts as a low-pass filter).
 """
 
 from __future__ import annotations
@@ -53,8 +56,8 @@ class SamplesTrajectory(Trajectory):
     # below this the data is taken as exact (interpolated)
     NOISE_FLOOR = 1e-7
 
-    def __init__(self, t, x, rate, duration=None, smoothing=None, source="samples"):
-        from scipy.interpolate import UnivariateSpline
+    def __init__(self, t, x, rate, duration=None, smoothing=None, source="samples", cutoff=None):
+        from scipy.interpolate import UnivariateSpline, make_lsq_spline
 
         t = np.asarray(t, dtype=float)
         x = np.asarray(x, dtype=float)
@@ -75,6 +78,9 @@ class SamplesTrajectory(Trajectory):
         if self.duration > span + 1e-12:
             fail("duration", f"{self.duration:g} s is longer than the sampled data ({span:g} s)")
         self.t0 = float(t[0])
+        if smoothing is not None and cutoff is not None:
+            fail("cutoff", "give either smoothing or cutoff, not both")
+        self.cutoff = None if cutoff is None else as_number(cutoff, "cutoff", positive=True)
         if smoothing is None:
             s = [None] * 6
         else:
@@ -82,6 +88,15 @@ class SamplesTrajectory(Trajectory):
         self.noise = np.array([estimate_noise(x[:, j]) for j in range(6)])
         self.smoothing = np.zeros(6)
         self.splines = []
+        if self.cutoff is not None:
+            spacing = 1.0 / (2.0 * self.cutoff)
+            n_inner = int(np.floor((t[-1] - t[0]) / spacing))
+            if n_inner < 1:
+                fail("cutoff", f"{self.cutoff:g} Hz is too low for {t[-1] - t[0]:g} s of data")
+            inner = np.linspace(t[0], t[-1], n_inner + 1)[1:-1]
+            knots = np.concatenate([[t[0]] * 6, inner, [t[-1]] * 6])
+            self.splines = [make_lsq_spline(t, x[:, j], knots, k=5) for j in range(6)]
+            return
         for j in range(6):
             sj = s[j]
             if sj is None:
@@ -90,12 +105,12 @@ class SamplesTrajectory(Trajectory):
             self.smoothing[j] = sj
             self.splines.append(UnivariateSpline(t, x[:, j], k=5, s=sj))
         noisy = [TASK_NAMES[j] for j in range(6) if self.noise[j] > self.NOISE_WARNING]
-        if noisy:
+        if noisy and smoothing is None:
             warnings.warn(
                 f"{source}: noisy samples in {', '.join(noisy)} (estimated noise "
                 f"{', '.join(f'{self.noise[j]:.2g}' for j in range(6) if self.noise[j] > self.NOISE_WARNING)}); "
                 "the fitted fourth derivative and hence d2u and tau depend on the smoothing — check the plots "
-                "or filter the data",
+                "or give a cutoff frequency (cutoff: Hz) for a low-pass regression spline",
                 NoisyTrajectoryWarning,
                 stacklevel=2,
             )
@@ -105,7 +120,7 @@ class SamplesTrajectory(Trajectory):
         out = np.empty((t.size, 5, 6))
         for j, spline in enumerate(self.splines):
             for k in range(5):
-                out[:, k, j] = spline(t, nu=k)
+                out[:, k, j] = spline(t, nu=k) if hasattr(spline, "get_knots") else spline(t, k)
         return out
 
     @classmethod
@@ -139,8 +154,12 @@ class SamplesTrajectory(Trajectory):
                 fail("columns", f"column {c!r} not in {path} (header: {', '.join(header)})")
             idx.append(header.index(c))
         return cls(data[:, idx[0]], data[:, idx[1:]], d["rate"], d.get("duration"), d.get("smoothing"),
-                   source=os.path.basename(path))
+                   source=os.path.basename(path), cutoff=d.get("cutoff"))
 
     def to_dict(self) -> dict:
-        return {"seapkm": 1, "kind": self.kind, "rate": self.rate, "duration": self.duration,
-                "smoothing": self.smoothing.tolist()}
+        d = {"seapkm": 1, "kind": self.kind, "rate": self.rate, "duration": self.duration}
+        if self.cutoff is not None:
+            d["cutoff"] = self.cutoff
+        else:
+            d["smoothing"] = self.smoothing.tolist()
+        return d

@@ -126,7 +126,8 @@ class PointToPoint(Trajectory):
 _KEYS = {
     "sinusoid": {"seapkm", "kind", "duration", "rate", "offset", "amplitude", "omega", "phase", "description"},
     "point-to-point": {"seapkm", "kind", "duration", "rate", "waypoints", "durations", "description"},
-    "samples": {"seapkm", "kind", "duration", "rate", "file", "columns", "smoothing", "degree", "description"},
+    "samples": {"seapkm", "kind", "duration", "rate", "file", "columns", "smoothing", "cutoff", "degree",
+                "description"},
 }
 
 

@@ -103,3 +103,21 @@ def test_non_increasing_times_are_rejected():
     t[7] = t[6]
     with pytest.raises(ValueError, match="increase strictly"):
         SamplesTrajectory(t, np.zeros((20, 6)), rate=10)
+
+
+def test_cutoff_fit_of_the_shipped_mocap_recording_gives_a_meaningful_d2u():
+    model = seapkm.load_model("examples/models/recupera_torso.yaml")
+    fitted = seapkm.solve(model, seapkm.load_trajectory("examples/trajectories/torso_mocap.yaml"))
+    clean = seapkm.solve(model, seapkm.load_trajectory("examples/trajectories/torso_sinusoid.yaml"), times=fitted.t)
+    inner = (fitted.t > 0.3) & (fitted.t < 3.6)  # spline end effects within ~1 knot spacing of the ends
+    # measured: u 0.03 %, du 0.8 %, d2u 8 % of their peaks with 2e-5 noise; an automatic smoothing
+    # spline on the same data gives d2u errors of 200x the peak (the reason for the warning)
+    for key, bound in (("u", 1e-3), ("du", 2e-2), ("d2u", 0.15), ("tau", 1e-3)):
+        err = np.abs(getattr(fitted, key) - getattr(clean, key))[inner].max()
+        assert err < bound * np.abs(getattr(clean, key)).max(), key
+
+
+def test_cutoff_and_smoothing_are_exclusive():
+    t = np.linspace(0, 1, 50)
+    with pytest.raises(ValueError, match="cutoff"):
+        SamplesTrajectory(t, np.zeros((50, 6)), rate=10, smoothing=1.0, cutoff=2.0)
