@@ -34,8 +34,14 @@ MAX_HOME_CONDITION = 1e3
 # models and trajectories
 
 
+_TORSO_SPEC = {}
+
+
 def torso_model() -> seapkm.Pkm:
-    return seapkm.load_model(TORSO_MODEL)
+    """The shipped model file (parsed once per session; a fresh Pkm each call)."""
+    if "spec" not in _TORSO_SPEC:
+        _TORSO_SPEC["spec"] = seapkm.load_model(TORSO_MODEL).to_dict()
+    return seapkm.model_from_dict(copy.deepcopy(_TORSO_SPEC["spec"]), source=TORSO_MODEL)
 
 
 def torso_sinusoid(duration: float = 4.0) -> seapkm.Sinusoid:
