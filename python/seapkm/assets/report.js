@@ -1,0 +1,482 @@
+// seapkm report viewer: 3D animation (2D canvas, perspective projection) and linked time plots.
+// No dependencies, no network access: everything it needs is in the <script id="report-data"> element.
+(function () {
+  "use strict";
+  var D = JSON.parse(document.getElementById("report-data").textContent);
+  var A = D.anim, NF = A.t.length, L = D.names.length;
+  var state = { frame: 0, time: A.t[0], playing: false, speed: 1, hidden: {} };
+  var reduceMotion = window.matchMedia && window.matchMedia("(prefers-reduced-motion: reduce)").matches;
+
+  // ---- small helpers --------------------------------------------------------------------
+  function el(tag, cls, text) {
+    var e = document.createElement(tag);
+    if (cls) e.className = cls;
+    if (text !== undefined) e.textContent = text;
+    return e;
+  }
+  function fmt(v, digits) {
+    if (!isFinite(v)) return "–";
+    var a = Math.abs(v);
+    if (a !== 0 && (a >= 1e5 || a < 1e-3)) return v.toExponential(2).replace("e+", "e");
+    var d = digits === undefined ? 4 : digits;
+    return Number(v.toPrecision(d)).toString();
+  }
+  function fixCanvas(c) {
+    // backing store in device pixels; drawing in CSS pixels
+    var r = c.getBoundingClientRect(), dpr = window.devicePixelRatio || 1;
+    var w = Math.max(1, Math.round(r.width)), h = Math.max(1, Math.round(r.height));
+    if (c.width !== Math.round(w * dpr) || c.height !== Math.round(h * dpr)) {
+      c.width = Math.round(w * dpr); c.height = Math.round(h * dpr);
+    }
+    var g = c.getContext("2d");
+    g.setTransform(dpr, 0, 0, dpr, 0, 0);
+    return { g: g, w: w, h: h };
+  }
+  function lowerIndex(arr, v) {  // largest i with arr[i] <= v
+    var lo = 0, hi = arr.length - 1;
+    if (v <= arr[0]) return 0;
+    if (v >= arr[hi]) return hi;
+    while (hi - lo > 1) { var m = (lo + hi) >> 1; if (arr[m] <= v) lo = m; else hi = m; }
+    return lo;
+  }
+
+  // ---- force colour map (blue - yellow - red); symmetric about 0 when the force changes sign ----
+  var STOPS = [[44, 123, 182], [116, 189, 216], [255, 240, 160], [253, 154, 80], [215, 35, 35]];
+  var fr = A.force_range.slice();
+  if (fr[0] < 0 && fr[1] > 0) { var m = Math.max(-fr[0], fr[1]); fr = [-m, m]; }
+  if (fr[1] - fr[0] < 1e-12) { fr = [fr[0] - 1, fr[1] + 1]; }
+  function forceColor(f) {
+    var s = Math.min(1, Math.max(0, (f - fr[0]) / (fr[1] - fr[0]))) * (STOPS.length - 1);
+    var i = Math.min(STOPS.length - 2, Math.floor(s)), k = s - i, a = STOPS[i], b = STOPS[i + 1];
+    return "rgb(" + Math.round(a[0] + k * (b[0] - a[0])) + "," + Math.round(a[1] + k * (b[1] - a[1])) + "," +
+      Math.round(a[2] + k * (b[2] - a[2])) + ")";
+  }
+
+  // ---- header, tiles, tables -------------------------------------------------------------
+  var M = D.meta, chips = document.getElementById("chips");
+  [[M.actuators, "actuators"], [fmt(M.duration, 4) + " s", "motion"], [M.samples, "samples"],
+   [fmt(M.rate, 4) + " Hz", "rate"]].forEach(function (c) {
+    var s = el("span", "chip"); s.appendChild(el("b", null, String(c[0]))); s.appendChild(document.createTextNode(" " + c[1]));
+    chips.appendChild(s);
+  });
+  document.getElementById("generated").textContent = "generated " + M.generated;
+  var tiles = document.getElementById("tiles"), summary = document.getElementById("summary");
+  D.summary.forEach(function (r) {
+    var t = el("div", "tile");
+    t.appendChild(el("div", "label", r.label));
+    var v = el("div", "value", fmt(r.value, 4)); v.appendChild(el("span", "unit", r.unit)); t.appendChild(v);
+    tiles.appendChild(t);
+    var tr = el("tr");
+    tr.appendChild(el("td", null, r.label)); tr.appendChild(el("td", "v", fmt(r.value, 5)));
+    tr.appendChild(el("td", "unit", r.unit)); summary.appendChild(tr);
+  });
+  document.getElementById("model-summary").textContent = D.model_summary;
+
+  // live force bars
+  var live = document.getElementById("live"), liveBars = [];
+  var fmax = Math.max(Math.abs(A.force_range[0]), Math.abs(A.force_range[1]), 1e-12);
+  var signed = A.force_range[0] < 0;
+  for (var i = 0; i < L; i++) {
+    var row = el("div", "live-row"), sw = el("span", "swatch");
+    sw.style.background = D.colors[i];
+    row.appendChild(sw); row.appendChild(el("span", null, D.names[i]));
+    var bar = el("div", "bar"), fill = el("div");
+    bar.appendChild(fill);
+    if (signed) { var z = el("div", "zero"); z.style.left = "50%"; bar.appendChild(z); }
+    row.appendChild(bar);
+    var val = el("span", "live-val");
+    row.appendChild(val); live.appendChild(row);
+    liveBars.push({ fill: fill, val: val });
+  }
+  function updateLive(f) {
+    for (var i = 0; i < L; i++) {
+      var u = A.force[f][i], b = liveBars[i], w = Math.abs(u) / fmax;
+      if (signed) {
+        b.fill.style.left = (u >= 0 ? 50 : 50 - 50 * w) + "%"; b.fill.style.width = (50 * w) + "%";
+      } else { b.fill.style.left = "0"; b.fill.style.width = (100 * w) + "%"; }
+      b.fill.style.background = forceColor(u);
+      b.val.textContent = u.toFixed(Math.abs(u) < 100 ? 1 : 0) + " " + A.force_unit;
+    }
+  }
+
+  // ---- 3D scene --------------------------------------------------------------------------
+  var scene = document.getElementById("scene");
+  var base = A.base, P0 = A.platform[0];
+  function centroid(pts) {
+    var c = [0, 0, 0];
+    pts.forEach(function (p) { c[0] += p[0]; c[1] += p[1]; c[2] += p[2]; });
+    return [c[0] / pts.length, c[1] / pts.length, c[2] / pts.length];
+  }
+  var cb = centroid(base), cp = centroid(P0);
+  var target = [(cb[0] + cp[0]) / 2, (cb[1] + cp[1]) / 2, (cb[2] + cp[2]) / 2];
+  var radius = 0;
+  base.concat(P0).forEach(function (p) {
+    radius = Math.max(radius, Math.hypot(p[0] - target[0], p[1] - target[1], p[2] - target[2]));
+  });
+  radius = Math.max(radius, 1e-3);
+  // polygon order: by angle about the centroid (in the plane's own frame for the platform)
+  function angleOrder(pts, c) {
+    var idx = pts.map(function (_, i) { return i; });
+    return idx.sort(function (a, b) {
+      return Math.atan2(pts[a][1] - c[1], pts[a][0] - c[0]) - Math.atan2(pts[b][1] - c[1], pts[b][0] - c[0]);
+    });
+  }
+  var baseOrder = angleOrder(base, cb), platOrder = angleOrder(P0, cp);
+  var CAM0 = { az: -0.95, el: 0.42, dist: 3.4 * radius };
+  var cam = { az: CAM0.az, el: CAM0.el, dist: CAM0.dist };
+
+  function camera(w, h) {
+    var ce = Math.cos(cam.el), eye = [target[0] + cam.dist * ce * Math.cos(cam.az),
+      target[1] + cam.dist * ce * Math.sin(cam.az), target[2] + cam.dist * Math.sin(cam.el)];
+    var f = [target[0] - eye[0], target[1] - eye[1], target[2] - eye[2]], n = Math.hypot(f[0], f[1], f[2]);
+    f = [f[0] / n, f[1] / n, f[2] / n];
+    var r = [f[1], -f[0], 0], rn = Math.hypot(r[0], r[1]) || 1;
+    r = [r[0] / rn, r[1] / rn, 0];
+    var u = [r[1] * f[2] - r[2] * f[1], r[2] * f[0] - r[0] * f[2], r[0] * f[1] - r[1] * f[0]];
+    var focal = 1.25 * Math.min(w, h * 1.15) * (CAM0.dist / (3.4 * radius));
+    return function (p) {
+      var d = [p[0] - eye[0], p[1] - eye[1], p[2] - eye[2]];
+      var zc = Math.max(1e-6, d[0] * f[0] + d[1] * f[1] + d[2] * f[2]);
+      var s = focal / zc;
+      return [w / 2 + s * (d[0] * r[0] + d[1] * r[1] + d[2] * r[2]),
+              h * 0.53 - s * (d[0] * u[0] + d[1] * u[1] + d[2] * u[2]), zc, s];
+    };
+  }
+
+  function drawScene() {
+    var c = fixCanvas(scene), g = c.g, w = c.w, h = c.h, proj = camera(w, h), f = state.frame;
+    var bg = g.createRadialGradient(w * 0.5, h * 0.35, 10, w * 0.5, h * 0.5, Math.max(w, h) * 0.75);
+    bg.addColorStop(0, "#232d42"); bg.addColorStop(1, "#0e131d");
+    g.fillStyle = bg; g.fillRect(0, 0, w, h);
+    var z0 = Math.min.apply(null, base.map(function (p) { return p[2]; }));
+
+    // floor grid
+    var ext = radius * 1.8, step = niceStep(ext / 5);
+    g.lineWidth = 1; g.strokeStyle = "rgba(160,180,215,0.13)";
+    for (var k = -Math.ceil(ext / step); k <= Math.ceil(ext / step); k++) {
+      var v = k * step;
+      line(g, proj([target[0] + v, target[1] - ext, z0]), proj([target[0] + v, target[1] + ext, z0]));
+      line(g, proj([target[0] - ext, target[1] + v, z0]), proj([target[0] + ext, target[1] + v, z0]));
+    }
+    // world axes at the origin
+    axesTriad(g, proj, [0, 0, z0], [[1, 0, 0], [0, 1, 0], [0, 0, 1]], radius * 0.35, 0.55);
+
+    // base plate
+    polygon(g, baseOrder.map(function (i) { return proj(base[i]); }), "rgba(120,135,165,0.45)", "rgba(190,205,230,0.7)");
+
+    // trail of the platform origin, walked part brighter
+    g.lineWidth = 1.5;
+    g.strokeStyle = "rgba(124,196,255,0.22)"; path(g, A.origin.map(proj));
+    g.strokeStyle = "rgba(124,196,255,0.85)"; path(g, A.origin.slice(0, f + 1).map(proj));
+
+    // legs, far ones first
+    var P = A.platform[f], legs = [];
+    for (var i = 0; i < L; i++) {
+      var a = proj(base[i]), b = proj(P[i]);
+      legs.push({ i: i, a: a, b: b, z: (a[2] + b[2]) / 2 });
+    }
+    legs.sort(function (x, y) { return y.z - x.z; });
+    var platPts = platOrder.map(function (i) { return proj(P[i]); });
+    var platZ = platPts.reduce(function (s, p) { return s + p[2]; }, 0) / platPts.length;
+    var platformDrawn = false;
+    function drawPlatform() {
+      polygon(g, platPts, "rgba(185,205,240,0.30)", "rgba(225,235,250,0.95)");
+      axesTriad(g, proj, A.origin[f], A.axes[f], radius * 0.45, 1.0);
+      platformDrawn = true;
+    }
+    legs.forEach(function (leg) {
+      if (!platformDrawn && leg.z < platZ - radius * 0.15) drawPlatform();
+      var width = Math.max(4, 0.012 * leg.a[3] * 1.0 + 3);
+      g.lineCap = "round";
+      g.strokeStyle = "rgba(5,8,14,0.85)"; g.lineWidth = width + 3; line(g, leg.a, leg.b);
+      g.strokeStyle = forceColor(A.force[f][leg.i]); g.lineWidth = width; line(g, leg.a, leg.b);
+      // actuator housing: the lower 40 % of the leg, darker and thicker
+      var m = [leg.a[0] + 0.4 * (leg.b[0] - leg.a[0]), leg.a[1] + 0.4 * (leg.b[1] - leg.a[1])];
+      g.strokeStyle = "rgba(25,30,42,0.9)"; g.lineWidth = width + 4; line(g, leg.a, m);
+      g.strokeStyle = D.colors[leg.i]; g.lineWidth = 2; line(g, leg.a, m);
+    });
+    if (!platformDrawn) drawPlatform();
+    // joints: actuator colour, the same as in the plots
+    for (i = 0; i < L; i++) {
+      dot(g, proj(base[i]), 5.5, D.colors[i]);
+      dot(g, proj(P[i]), 4.5, D.colors[i]);
+      var lp = proj(base[i]);
+      g.fillStyle = "rgba(230,238,250,0.9)"; g.font = "600 12px system-ui, sans-serif";
+      g.fillText(D.names[i], lp[0] + 8, lp[1] + 14);
+    }
+    colorBar(g, w, h);
+    g.fillStyle = "rgba(235,242,252,0.95)"; g.font = "600 15px system-ui, sans-serif";
+    g.fillText("t = " + state.time.toFixed(2) + " s", 16, 26);
+    g.fillStyle = "rgba(200,212,232,0.7)"; g.font = "12px system-ui, sans-serif";
+    g.fillText("legs coloured by actuator force u", 16, 45);
+  }
+  function niceStep(x) {
+    var p = Math.pow(10, Math.floor(Math.log10(x))), r = x / p;
+    return (r < 1.5 ? 1 : r < 3.5 ? 2 : r < 7.5 ? 5 : 10) * p;
+  }
+  function line(g, a, b) { g.beginPath(); g.moveTo(a[0], a[1]); g.lineTo(b[0], b[1]); g.stroke(); }
+  function path(g, pts) {
+    if (pts.length < 2) return;
+    g.beginPath(); g.moveTo(pts[0][0], pts[0][1]);
+    for (var i = 1; i < pts.length; i++) g.lineTo(pts[i][0], pts[i][1]);
+    g.stroke();
+  }
+  function polygon(g, pts, fill, stroke) {
+    g.beginPath(); g.moveTo(pts[0][0], pts[0][1]);
+    for (var i = 1; i < pts.length; i++) g.lineTo(pts[i][0], pts[i][1]);
+    g.closePath(); g.fillStyle = fill; g.fill(); g.lineWidth = 1.6; g.strokeStyle = stroke; g.lineJoin = "round"; g.stroke();
+  }
+  function dot(g, p, r, color) {
+    g.beginPath(); g.arc(p[0], p[1], r, 0, 2 * Math.PI); g.fillStyle = color; g.fill();
+    g.lineWidth = 1.5; g.strokeStyle = "rgba(255,255,255,0.9)"; g.stroke();
+  }
+  function axesTriad(g, proj, o, R, len, alpha) {
+    var cols = ["rgba(255,95,95,", "rgba(95,220,120,", "rgba(100,160,255,"], po = proj(o);
+    for (var k = 0; k < 3; k++) {
+      var q = proj([o[0] + len * R[k][0], o[1] + len * R[k][1], o[2] + len * R[k][2]]);
+      g.strokeStyle = cols[k] + alpha + ")"; g.lineWidth = 2; g.lineCap = "round"; line(g, po, q);
+    }
+  }
+  function colorBar(g, w, h) {
+    var bw = 12, bh = Math.min(200, h * 0.45), x = w - 64, y = 20;
+    var grad = g.createLinearGradient(0, y + bh, 0, y);
+    for (var k = 0; k <= 20; k++) grad.addColorStop(k / 20, forceColor(fr[0] + (fr[1] - fr[0]) * k / 20));
+    g.fillStyle = grad; g.fillRect(x, y, bw, bh);
+    g.strokeStyle = "rgba(255,255,255,0.5)"; g.lineWidth = 1; g.strokeRect(x + 0.5, y + 0.5, bw - 1, bh - 1);
+    g.fillStyle = "rgba(225,232,245,0.9)"; g.font = "11px system-ui, sans-serif";
+    for (k = 0; k <= 4; k++) {
+      var v = fr[0] + (fr[1] - fr[0]) * k / 4, yy = y + bh - bh * k / 4;
+      g.fillText(fmt(v, 3), x + bw + 5, yy + 4);
+    }
+    g.fillText("u (" + A.force_unit + ")", x - 4, y + bh + 16);
+  }
+
+  // orbit and zoom
+  var drag = null;
+  scene.addEventListener("pointerdown", function (e) { drag = { x: e.clientX, y: e.clientY, az: cam.az, el: cam.el }; scene.setPointerCapture(e.pointerId); });
+  scene.addEventListener("pointermove", function (e) {
+    if (!drag) return;
+    cam.az = drag.az - (e.clientX - drag.x) * 0.008;
+    cam.el = Math.max(-0.2, Math.min(1.5, drag.el + (e.clientY - drag.y) * 0.006));
+    drawScene();
+  });
+  scene.addEventListener("pointerup", function () { drag = null; });
+  scene.addEventListener("wheel", function (e) {
+    e.preventDefault();
+    cam.dist = Math.max(1.2 * radius, Math.min(12 * radius, cam.dist * Math.exp(e.deltaY * 0.001)));
+    drawScene();
+  }, { passive: false });
+  scene.addEventListener("dblclick", function () { cam.az = CAM0.az; cam.el = CAM0.el; cam.dist = CAM0.dist; drawScene(); });
+
+  // ---- time plots ------------------------------------------------------------------------
+  var T = D.plot_t, plots = [];
+  var legend = document.getElementById("legend");
+  D.names.forEach(function (name, i) {
+    var it = el("span", "item"), ln = el("span", "line");
+    ln.style.background = D.colors[i]; it.appendChild(ln); it.appendChild(document.createTextNode(name));
+    it.addEventListener("click", function () {
+      state.hidden[name] = !state.hidden[name]; it.classList.toggle("off", !!state.hidden[name]);
+      plots.forEach(function (p) { p.cache = null; }); drawPlots();
+    });
+    legend.appendChild(it);
+  });
+  var plotsDiv = document.getElementById("plots");
+  D.plots.forEach(function (spec) {
+    var box = el("div", "plot"), h3 = el("h3", null, spec.title + " ");
+    h3.appendChild(el("span", "u", "(" + spec.unit + ")"));
+    spec.series.forEach(function (s) {  // series that are not actuators get their own key
+      if (D.names.indexOf(s.name) >= 0) return;
+      var k = el("span", "key"), ln = el("span", s.dash ? "line dash" : "line");
+      ln.style.borderColor = s.color; k.appendChild(ln); k.appendChild(document.createTextNode(s.name));
+      h3.appendChild(k);
+    });
+    var c = el("canvas"), tip = el("div", "tip");
+    c.setAttribute("data-plot", spec.id);
+    box.appendChild(h3); box.appendChild(c); box.appendChild(tip); plotsDiv.appendChild(box);
+    var p = { spec: spec, canvas: c, tip: tip, cache: null, hover: null };
+    plots.push(p);
+    c.addEventListener("pointermove", function (e) {
+      var r = c.getBoundingClientRect(); p.hover = e.clientX - r.left;
+      if (e.buttons & 1) seekFromPlot(p, p.hover);
+      drawPlot(p);
+    });
+    c.addEventListener("pointerleave", function () { p.hover = null; p.tip.style.display = "none"; drawPlot(p); });
+    c.addEventListener("pointerdown", function (e) { var r = c.getBoundingClientRect(); seekFromPlot(p, e.clientX - r.left); });
+  });
+  var PAD = { l: 58, r: 12, t: 8, b: 24 };
+  function ticks(lo, hi, n) {
+    var s = niceStep((hi - lo) / n), out = [];
+    for (var v = Math.ceil(lo / s) * s; v <= hi + 1e-9 * s; v += s) out.push(Math.abs(v) < 1e-12 * s ? 0 : v);
+    return out;
+  }
+  function plotRange(p) {
+    var lo = Infinity, hi = -Infinity, log = !!p.spec.log;
+    p.spec.series.forEach(function (s) {
+      if (state.hidden[s.name]) return;
+      s.y.forEach(function (v) { var q = log ? Math.log10(Math.max(v, 1e-300)) : v; if (q < lo) lo = q; if (q > hi) hi = q; });
+    });
+    if (!isFinite(lo)) { lo = 0; hi = 1; }
+    if (hi - lo < 1e-12 * Math.max(1, Math.abs(hi))) { var d = Math.max(Math.abs(hi) * 0.05, log ? 0.1 : 1e-9); lo -= d; hi += d; }
+    var pad = (hi - lo) * 0.06;
+    return [lo - pad, hi + pad];
+  }
+  function plotGeom(p, w, h) {
+    var yr = plotRange(p), t0 = T[0], t1 = T[T.length - 1];
+    return {
+      yr: yr, X: function (t) { return PAD.l + (t - t0) / (t1 - t0) * (w - PAD.l - PAD.r); },
+      Xinv: function (x) { return t0 + (x - PAD.l) / (w - PAD.l - PAD.r) * (t1 - t0); },
+      Y: function (v) {
+        var q = p.spec.log ? Math.log10(Math.max(v, 1e-300)) : v;
+        return PAD.t + (yr[1] - q) / (yr[1] - yr[0]) * (h - PAD.t - PAD.b);
+      }
+    };
+  }
+  function renderStatic(p, w, h) {
+    var dpr = window.devicePixelRatio || 1, off = document.createElement("canvas");
+    off.width = Math.round(w * dpr); off.height = Math.round(h * dpr);
+    var g = off.getContext("2d"); g.setTransform(dpr, 0, 0, dpr, 0, 0);
+    var G = plotGeom(p, w, h), yr = G.yr;
+    g.fillStyle = "#ffffff"; g.fillRect(0, 0, w, h);
+    g.font = "11px system-ui, sans-serif"; g.lineWidth = 1;
+    // y grid and labels
+    var yt;
+    if (p.spec.log) {
+      yt = [];
+      for (var e = Math.floor(yr[0]); e <= Math.ceil(yr[1]); e++)
+        [1, 2, 5].forEach(function (mnt) {
+          var q = e + Math.log10(mnt);
+          if (q >= yr[0] && q <= yr[1] && (yr[1] - yr[0] < 2.5 || mnt === 1)) yt.push(Math.pow(10, q));
+        });
+      if (yr[1] - yr[0] < 1) {  // less than a decade: 1, 1.5, 2, 3, 5, 7
+        for (e = Math.floor(yr[0]); e <= Math.ceil(yr[1]); e++)
+          [1.5, 3, 7].forEach(function (mnt) { var q = e + Math.log10(mnt); if (q >= yr[0] && q <= yr[1]) yt.push(Math.pow(10, q)); });
+      }
+    } else yt = ticks(yr[0], yr[1], 4);
+    g.textAlign = "right"; g.textBaseline = "middle";
+    yt.forEach(function (v) {
+      var y = Math.round(G.Y(v)) + 0.5;
+      g.strokeStyle = v === 0 && !p.spec.log ? "#b9c0cc" : "#eceff4"; g.beginPath(); g.moveTo(PAD.l, y); g.lineTo(w - PAD.r, y); g.stroke();
+      g.fillStyle = "#6b7487"; g.fillText(fmt(v, 3), PAD.l - 6, y);
+    });
+    // x grid and labels
+    g.textAlign = "center"; g.textBaseline = "top";
+    ticks(T[0], T[T.length - 1], Math.max(3, Math.floor(w / 90))).forEach(function (t) {
+      var x = Math.round(G.X(t)) + 0.5;
+      g.strokeStyle = "#f1f3f7"; g.beginPath(); g.moveTo(x, PAD.t); g.lineTo(x, h - PAD.b); g.stroke();
+      g.fillStyle = "#6b7487"; g.fillText(fmt(t, 3), x, h - PAD.b + 5);
+    });
+    g.textAlign = "right"; g.fillText("t (s)", w - PAD.r, h - PAD.b + 5 + 0);
+    g.strokeStyle = "#c9cfda"; g.beginPath(); g.moveTo(PAD.l + 0.5, PAD.t); g.lineTo(PAD.l + 0.5, h - PAD.b + 0.5);
+    g.lineTo(w - PAD.r, h - PAD.b + 0.5); g.stroke();
+    // series
+    g.save(); g.beginPath(); g.rect(PAD.l, PAD.t, w - PAD.l - PAD.r, h - PAD.t - PAD.b); g.clip();
+    p.spec.series.forEach(function (s) {
+      if (state.hidden[s.name]) return;
+      g.strokeStyle = s.color; g.lineWidth = s.dash ? 2 : 1.6; g.setLineDash(s.dash ? [6, 4] : []);
+      g.lineJoin = "round"; g.beginPath();
+      for (var i = 0; i < T.length; i++) { var x = G.X(T[i]), y = G.Y(s.y[i]); if (i) g.lineTo(x, y); else g.moveTo(x, y); }
+      g.stroke();
+    });
+    g.restore(); g.setLineDash([]);
+    return off;
+  }
+  function valueAt(s, t) {
+    var i = lowerIndex(T, t), j = Math.min(i + 1, T.length - 1);
+    if (j === i) return s.y[i];
+    var k = (t - T[i]) / (T[j] - T[i]);
+    return s.y[i] + k * (s.y[j] - s.y[i]);
+  }
+  function drawPlot(p) {
+    var c = fixCanvas(p.canvas), g = c.g, w = c.w, h = c.h;
+    if (!p.cache || p.cache.w !== w || p.cache.h !== h) p.cache = { img: renderStatic(p, w, h), w: w, h: h };
+    g.setTransform(1, 0, 0, 1, 0, 0); g.drawImage(p.cache.img, 0, 0);
+    var dpr = window.devicePixelRatio || 1; g.setTransform(dpr, 0, 0, dpr, 0, 0);
+    var G = plotGeom(p, w, h), x = G.X(state.time);
+    g.strokeStyle = "rgba(11,107,203,0.75)"; g.lineWidth = 1.5;
+    g.beginPath(); g.moveTo(x, PAD.t); g.lineTo(x, h - PAD.b); g.stroke();
+    p.spec.series.forEach(function (s) {
+      if (state.hidden[s.name]) return;
+      var y = G.Y(valueAt(s, state.time));
+      g.beginPath(); g.arc(x, y, 3.2, 0, 2 * Math.PI); g.fillStyle = s.color; g.fill();
+      g.strokeStyle = "#fff"; g.lineWidth = 1.2; g.stroke();
+    });
+    if (p.hover !== null && p.hover >= PAD.l && p.hover <= w - PAD.r) {
+      var th = G.Xinv(p.hover);
+      g.strokeStyle = "rgba(30,36,51,0.35)"; g.lineWidth = 1; g.setLineDash([3, 3]);
+      g.beginPath(); g.moveTo(p.hover, PAD.t); g.lineTo(p.hover, h - PAD.b); g.stroke(); g.setLineDash([]);
+      var tip = p.tip;
+      tip.textContent = "";
+      tip.appendChild(el("div", null, "t = " + th.toFixed(3) + " s"));
+      p.spec.series.forEach(function (s) {
+        if (state.hidden[s.name]) return;
+        var d = el("div"), sq = el("span", "dot"); sq.style.background = s.color;
+        d.appendChild(sq); d.appendChild(document.createTextNode(s.name + ": " + fmt(valueAt(s, th), 4) + " " + p.spec.unit));
+        tip.appendChild(d);
+      });
+      tip.style.display = "block";
+      var left = p.hover + 14;
+      if (left + tip.offsetWidth > w) left = p.hover - tip.offsetWidth - 14;
+      tip.style.left = left + "px"; tip.style.top = "24px";
+    } else p.tip.style.display = "none";
+  }
+  function drawPlots() { plots.forEach(drawPlot); }
+  function seekFromPlot(p, x) {
+    var w = p.canvas.getBoundingClientRect().width, G = plotGeom(p, w, 1);
+    setPlaying(false); seek(Math.max(T[0], Math.min(T[T.length - 1], G.Xinv(x))));
+  }
+
+  // ---- playback --------------------------------------------------------------------------
+  var scrub = document.getElementById("scrub"), timeEl = document.getElementById("time");
+  var playBtn = document.getElementById("play"), liveTime = document.getElementById("live-time");
+  scrub.max = String(NF - 1);
+  var tEnd = A.t[NF - 1];
+  function show() {
+    var f = state.frame;
+    scrub.value = String(f);
+    timeEl.textContent = "t = " + state.time.toFixed(2) + " s / " + tEnd.toFixed(2) + " s";
+    liveTime.textContent = "t = " + state.time.toFixed(2) + " s";
+    updateLive(f); drawScene(); drawPlots();
+  }
+  function seek(t) {
+    state.time = t;
+    var i = lowerIndex(A.t, t);
+    if (i + 1 < NF && A.t[i + 1] - t < t - A.t[i]) i++;
+    state.frame = i;
+    show();
+  }
+  function setPlaying(on) {
+    state.playing = on;
+    playBtn.textContent = on ? "Pause" : "Play";
+    playBtn.setAttribute("aria-pressed", on ? "true" : "false");
+    if (on) { last = null; requestAnimationFrame(tick); }
+  }
+  var last = null;
+  function tick(now) {
+    if (!state.playing) return;
+    if (last !== null) {
+      var t = state.time + (now - last) / 1000 * state.speed;
+      if (t > tEnd) t = A.t[0] + (t - tEnd) % Math.max(tEnd - A.t[0], 1e-9);
+      seek(t);
+    }
+    last = now;
+    requestAnimationFrame(tick);
+  }
+  playBtn.addEventListener("click", function () {
+    if (!state.playing && state.time >= tEnd) seek(A.t[0]);
+    setPlaying(!state.playing);
+  });
+  scrub.addEventListener("input", function () { setPlaying(false); var f = +scrub.value; seek(A.t[f]); });
+  document.getElementById("speed").addEventListener("change", function (e) { state.speed = +e.target.value; });
+  document.addEventListener("keydown", function (e) {
+    if (e.target && (e.target.tagName === "INPUT" || e.target.tagName === "SELECT")) return;
+    if (e.code === "Space") { e.preventDefault(); playBtn.click(); }
+    else if (e.code === "ArrowRight") { setPlaying(false); seek(A.t[Math.min(NF - 1, state.frame + 1)]); }
+    else if (e.code === "ArrowLeft") { setPlaying(false); seek(A.t[Math.max(0, state.frame - 1)]); }
+  });
+  window.addEventListener("resize", function () { plots.forEach(function (p) { p.cache = null; }); show(); });
+
+  // for tests and the curious: the current state
+  window.seapkmReport = { state: state, seek: seek, play: setPlaying };
+  seek(A.t[0]);
+  setPlaying(!reduceMotion);
+})();
