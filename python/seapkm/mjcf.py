@@ -105,7 +105,9 @@ def _fullinertia(I) -> str:
 
 
 def _is_massless(body) -> bool:
-    return float(body.get("mass", 0.0)) == 0.0
+    """No mass and no rotational inertia: the body contributes nothing to the dynamics."""
+    inertia = np.asarray(body.get("inertia", np.zeros((3, 3))), float)
+    return float(body.get("mass", 0.0)) == 0.0 and not np.any(inertia)
 
 
 def closure_kinds(model: Pkm) -> list[str]:
@@ -132,17 +134,15 @@ def _to_platform_frame(body, home):
     """Mass properties of a world-at-home body in the platform frame: (m, com, inertia about COM)."""
     R, r = home[:3, :3], home[:3, 3]
     m = float(body["mass"])
-    c = R.T @ (np.asarray(body["com"], float) - r)
-    I = R.T @ np.asarray(body["inertia"], float) @ R
+    c = R.T @ (np.asarray(body.get("com", r), float) - r)
+    I = R.T @ np.asarray(body.get("inertia", np.zeros((3, 3))), float) @ R
     return m, c, I
 
 
 def _combine(parts):
     """Composite (m, com, inertia about the composite COM) of (m, com, inertia about own COM) parts."""
     m = sum(p[0] for p in parts)
-    if m == 0.0:
-        return 0.0, np.zeros(3), np.zeros((3, 3))
-    c = sum(p[0] * p[1] for p in parts) / m
+    c = sum(p[0] * p[1] for p in parts) / m if m > 0.0 else parts[0][1]
     I = np.zeros((3, 3))
     for mi, ci, Ii in parts:
         d = ci - c
@@ -181,12 +181,11 @@ def to_mjcf(model: Pkm, *, sea: bool = False, timestep: float = 2.5e-4, integrat
     world = ET.SubElement(root, "worldbody")
 
     def inertial(parent, mass, com, I):
-        m = float(mass)
-        I = np.asarray(I, float)
-        if m == 0.0:
-            m, I = massless_mass, massless_inertia * np.eye(3)
-        elif np.min(np.linalg.eigvalsh(0.5 * (I + I.T))) < massless_inertia:
-            I = I + massless_inertia * np.eye(3)  # point masses: MuJoCo needs positive inertia
+        # MuJoCo needs positive mass and inertia on moving bodies: floor them at the tiny values
+        m = float(mass) if float(mass) > 0.0 else massless_mass
+        I = np.zeros((3, 3)) if I is None else np.asarray(I, float)
+        if np.min(np.linalg.eigvalsh(0.5 * (I + I.T))) < massless_inertia:
+            I = I + massless_inertia * np.eye(3)
         ET.SubElement(parent, "inertial", pos=_vec(com), mass=_f(m), fullinertia=_fullinertia(I))
 
     platform_parts = [(float(spec["platform"]["mass"]), np.asarray(spec["platform"].get("com", [0, 0, 0]), float),
@@ -211,10 +210,7 @@ def to_mjcf(model: Pkm, *, sea: bool = False, timestep: float = 2.5e-4, integrat
             else:
                 point = prev_point if prev_point is not None else np.zeros(3)
                 ET.SubElement(body, "joint", name=f"{name}_j{k}", type="slide", pos=_vec(point), axis=_vec(axis))
-            if _is_massless(b):
-                inertial(body, 0.0, point, None)
-            else:
-                inertial(body, b["mass"], b["com"], b["inertia"])
+            inertial(body, b.get("mass", 0.0), b.get("com", point), b.get("inertia"))
             parent = body
         if kinds[l] == "connect":
             centre = np.asarray(joints[n - 1]["point"], float)
@@ -294,12 +290,12 @@ def export_mjcf(model: Pkm, path: str, **kwargs) -> None:
     atomic_write_text(path, to_mjcf(model, **kwargs))
 
 
-def mujoco_state(mj_model, model: Pkm, q, dq, pose, twist, d2q=None, dtwist=None, qm=None, dqm=None):
+def mujoco_state(mj_model, model: Pkm, q, dq, pose, twist, d2q=None, dtwist=None, qm=None, dqm=None, d2qm=None):
     """MuJoCo (qpos, qvel, qacc) of a seapkm state, for a model compiled from `to_mjcf`.
 
     q, dq, d2q: (L, 6) limb joint values and derivatives (Results.q[i] ...); pose (4, 4) platform
     pose; twist, dtwist: (6,) body-fixed V_p = (omega; v) and dV_p (without gravity);
-    qm, dqm: (L,) motor coordinates (SEA export only). Joints not in the MuJoCo model (the
+    qm, dqm, d2qm: (L,) motor coordinates and derivatives (SEA export only; d2qm enters qacc). Joints not in the MuJoCo model (the
     spherical joints replaced by connect constraints) are skipped. qacc is None without d2q/dtwist.
     """
     import mujoco
@@ -323,6 +319,8 @@ def mujoco_state(mj_model, model: Pkm, q, dq, pose, twist, d2q=None, dtwist=None
             qpos[mj_model.jnt_qposadr[jid]] = qm[l]
             if dqm is not None:
                 qvel[mj_model.jnt_dofadr[jid]] = dqm[l]
+            if want_acc and d2qm is not None:
+                qacc[mj_model.jnt_dofadr[jid]] = d2qm[l]
     jid = mujoco.mj_name2id(mj_model, mujoco.mjtObj.mjOBJ_JOINT, "platform_free")
     a, d = mj_model.jnt_qposadr[jid], mj_model.jnt_dofadr[jid]
     pose = np.asarray(pose, float)
