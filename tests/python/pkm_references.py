@@ -44,6 +44,18 @@ def torso_model() -> seapkm.Pkm:
     return seapkm.model_from_dict(copy.deepcopy(_TORSO_SPEC["spec"]), source=TORSO_MODEL)
 
 
+def general_limb_model() -> seapkm.Pkm:
+    """The torso with limb 1 re-ordered P-U-S (prismatic first, fixed in the base, then the U and
+    the S): not a U-P-S limb any more, so its IK runs Newton's method (and the higher orders are
+    the general J^-1 solves); its reach is bounded because the U-S distance is rigid."""
+    spec = torso_model().to_dict()
+    limb = spec["limbs"][0]
+    j, b = limb["joints"], limb["bodies"]
+    limb["joints"] = [j[2], j[0], j[1], j[3], j[4], j[5]]
+    limb["bodies"] = [b[2], b[0], b[1], b[3], b[4], b[5]]
+    return seapkm.model_from_dict(spec)
+
+
 def torso_sinusoid(duration: float = 4.0) -> seapkm.Sinusoid:
     """All six task coordinates moving at once, rehabilitation amplitudes (inside the stroke)."""
     return seapkm.Sinusoid(

@@ -11,6 +11,7 @@ import pytest
 
 import seapkm
 from pkm_references import (
+    general_limb_model,
     ROOT,
     TORSO_MODEL,
     TRAJ_DIR,
@@ -23,16 +24,6 @@ from pkm_references import (
 )
 
 OUTPUT_KEYS = ("u", "du", "d2u", "theta", "dtheta", "d2theta", "qm", "dqm", "d2qm", "tau")
-
-
-def general_limb_model():
-    """Torso with limb 1 re-ordered P-U-S: solved by Newton's method, not in closed form."""
-    spec = torso_model().to_dict()
-    limb = spec["limbs"][0]
-    j, b = limb["joints"], limb["bodies"]
-    limb["joints"] = [j[2], j[0], j[1], j[3], j[4], j[5]]
-    limb["bodies"] = [b[2], b[0], b[1], b[3], b[4], b[5]]
-    return seapkm.model_from_dict(spec)
 
 
 def test_batch_output_shapes():

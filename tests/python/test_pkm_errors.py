@@ -12,7 +12,7 @@ import pytest
 import yaml
 
 import seapkm
-from pkm_references import TRAJ_DIR, torso_model, torso_sinusoid
+from pkm_references import TRAJ_DIR, general_limb_model, torso_model, torso_sinusoid
 
 # ----------------------------------------------------------------------------------------------
 # solve errors
@@ -47,17 +47,6 @@ def test_stroke_limit_exceeded_names_limb_and_joint():
     assert any(f"limb {name}" in msg for name in model.limb_names), msg
     # leg lengths at the failing sample really are outside the stroke
     assert "-0.045" in msg and "0.045" in msg
-
-
-def general_limb_model():
-    """The torso with limb 1 re-ordered P-U-S (prismatic first, fixed in the base): no longer a
-    U-P-S limb, so its IK is Newton's method; its reach is bounded (the U-S distance is rigid)."""
-    spec = torso_model().to_dict()
-    limb = spec["limbs"][0]
-    j, b = limb["joints"], limb["bodies"]
-    limb["joints"] = [j[2], j[0], j[1], j[3], j[4], j[5]]
-    limb["bodies"] = [b[2], b[0], b[1], b[3], b[4], b[5]]
-    return seapkm.model_from_dict(spec)
 
 
 def test_general_limb_out_of_reach_raises_naming_time_and_limb():

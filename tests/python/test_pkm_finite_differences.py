@@ -1,7 +1,7 @@
 """Time derivatives of the PKM solver against central finite differences in time.
 
-Along a sinusoid and a point-to-point trajectory, on the Recupera torso model and on a seeded family
-of random 6-UPS platforms, every returned derivative must equal the 5-point central difference of
+Along a sinusoid and a point-to-point trajectory, on the Recupera torso model, on the torso with one
+general (Newton-solved) limb and on a seeded family of random 6-UPS platforms, every returned derivative must equal the 5-point central difference of
 the quantity one order lower, evaluated by the same solver at t +- h, t +- 2h:
 du ~ D u, d2u ~ D du, dq ~ D q, ..., d4q ~ D d3q, dtheta ~ D theta, d2theta ~ D dtheta,
 V_p ~ vee(C^-1 D C), dV_p ~ D V_p, d2V_p ~ D dV_p, d3V_p ~ D d2V_p, dqm ~ D qm, d2qm ~ D dqm.
@@ -13,8 +13,10 @@ eps_f ~ 1e-14 |f|). The sinusoids have frequencies up to 3 rad/s, so their trunc
 negligible and the roundoff term dominates (~1e-11 at h = 5e-4). The point-to-point blends have
 large high derivatives (the 9th-order blend's 5th..9th derivatives are O(1e4-1e5) / T^k for
 segments T ~ 1 s): there truncation dominates, measured 3e-8 / 2e-9 / 1.2e-10 at h = 2e-3 / 1e-3 /
-5e-4 (the h^4 law). h = 5e-4 balances the two; measured worst over all cases ~1.2e-10.
-Tolerance TOL = 1e-8 relative to max |reference| over the samples: ~80x above the measured errors
+5e-4 (the h^4 law). h = 5e-4 balances the two; measured worst over the closed-form (UPS) cases
+~1.2e-10. The "general-limb" model (torso with one P-U-S limb solved by Newton's method, stopping
+at a residual of 1e-12) adds IK noise ~1e-12 / h to the differences of q: measured worst 8.5e-10.
+Tolerance TOL = 1e-8 relative to max |reference| over the samples: >10x above the measured errors
 and far below what a wrong derivative term gives (O(1) relative; see the guard test).
 Sample times stay >= 0.05 s away from waypoints: there x^(5) jumps and the difference quotient of
 d2u (which needs x^(5)) would straddle a kink.
@@ -27,6 +29,7 @@ import pytest
 
 import seapkm
 from pkm_references import (
+    general_limb_model,
     fd_derivative,
     fd_stencil_times,
     random_point_to_point,
@@ -64,7 +67,8 @@ def test_random_family_mostly_accepted():
 
 
 def _cases():
-    cases = [("torso-sinusoid", -1, "sinusoid"), ("torso-p2p", -1, "p2p")]
+    cases = [("torso-sinusoid", -1, "sinusoid"), ("torso-p2p", -1, "p2p"),
+             ("general-limb-sinusoid", -2, "sinusoid"), ("general-limb-p2p", -2, "p2p")]
     for i in range(FAMILY_SIZE):
         cases.append((f"random{i}-sinusoid", i, "sinusoid"))
         cases.append((f"random{i}-p2p", i, "p2p"))
@@ -73,7 +77,7 @@ def _cases():
 
 def _setup(index: int, kind: str):
     if index < 0:
-        model = torso_model()
+        model = torso_model() if index == -1 else general_limb_model()
         traj = torso_sinusoid() if kind == "sinusoid" else torso_point_to_point()
     else:
         models, seeds, _ = family()
@@ -151,7 +155,7 @@ def test_platform_twist_derivatives_match_finite_differences(name, index, kind):
     assert not bad, f"{name}: relative errors above {TOL}: {bad}"
 
 
-@pytest.mark.parametrize("name,index,kind", CASES[:2] + CASES[2:6], ids=IDS[:2] + IDS[2:6])
+@pytest.mark.parametrize("name,index,kind", CASES[:6], ids=IDS[:6])
 def test_finite_difference_check_detects_a_wrong_derivative(name, index, kind):
     """Guard: the same comparison fails for d2u perturbed by 1e-6 of its scale (the comparison
     resolves errors 100x smaller than that, so a wrong term of any significance is caught)."""

@@ -13,6 +13,7 @@ import pytest
 
 import seapkm
 from pkm_references import (
+    general_limb_model,
     fd_derivative,
     fd_stencil_times,
     home_body_poses,
@@ -45,16 +46,18 @@ def family():
 
 def model_and_trajectories(index):
     """index -1: the torso; otherwise the index-th random 6-UPS model. Returns (model, [traj])."""
-    if index < 0:
+    if index == -1:
         return torso_model(), [torso_sinusoid(), torso_point_to_point()]
+    if index == -2:
+        return general_limb_model(), [torso_sinusoid(), torso_point_to_point()]
     models, seeds, _ = family()
     rng = np.random.default_rng(seeds[index] + 2000)
     m = models[index]
     return m, [random_sinusoid(rng, m), random_point_to_point(rng, m)]
 
 
-MODEL_INDICES = [-1] + list(range(FAMILY_SIZE))
-MODEL_IDS = ["torso"] + [f"random{i}" for i in range(FAMILY_SIZE)]
+MODEL_INDICES = [-1, -2] + list(range(FAMILY_SIZE))
+MODEL_IDS = ["torso", "general-limb"] + [f"random{i}" for i in range(FAMILY_SIZE)]
 
 
 def traj_sample_times(traj, n):
@@ -175,7 +178,7 @@ def test_massless_legs_at_rest_carry_the_platform_weight_along_the_legs():
     assert np.allclose(u, weight / (6 * d[:, 2]), rtol=1e-12, atol=0)
 
 
-@pytest.mark.parametrize("index", [-1, 0, 1, 2, 3], ids=MODEL_IDS[:5])
+@pytest.mark.parametrize("index", MODEL_INDICES[:5], ids=MODEL_IDS[:5])
 def test_static_leg_forces_satisfy_virtual_work(index):
     """At rest, for each task direction j: sum_l u_l dtheta_l/dx_j = dU/dx_j, with the potential
     energy U of all bodies (limb body poses from limb FK, masses from the model dict) differenced
@@ -268,6 +271,8 @@ def test_ups_actuator_columns_are_the_leg_pluecker_lines(index):
             C = out["platform_pose"][0]
             R, r = C[:3, :3], C[:3, 3]
             for l in range(6):
+                if not model.limb_is_ups[l]:
+                    continue
                 d = R.T @ (R @ P[l] + r - B[l])
                 d /= np.linalg.norm(d)
                 line = np.concatenate([np.cross(P[l], d), d])
@@ -324,3 +329,27 @@ def test_skew_helper_is_the_cross_product():
     """Sanity of the reference helper used above."""
     a, b = np.array([0.3, -1.2, 2.0]), np.array([1.1, 0.4, -0.7])
     assert np.allclose(skew(a) @ b, np.cross(a, b), rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("index", MODEL_INDICES[:5], ids=MODEL_IDS[:5])
+def test_reported_condition_numbers_estimate_the_1_norm_condition_numbers(index):
+    """actuation_condition and limb_condition against numpy's exact 1-norm condition numbers of
+    the actuator matrix A and of each limb Jacobian (from seapkm.chain_jacobian_derivatives of a
+    Chain built from the limb dict at the solved q). The library reports LU-based estimates
+    (1 / rcond), which are lower bounds: require cond_1 / reported in [1 - 1e-12, 3] (measured
+    1.0-1.6)."""
+    model, trajs = model_and_trajectories(index)
+    chains = [seapkm.Chain(limb["joints"], limb["bodies"], model.gravity, tip=model.platform_home)
+              for limb in model.spec["limbs"]]
+    solver = seapkm._core.Solver(model._model)
+    for traj in trajs:
+        for x in traj.derivatives(traj.times()[::61]):
+            out = solver.solve_task_batch(x[None])
+            assert out["failed_index"] < 0
+            ratio = np.linalg.cond(solver.actuator_matrix()[0], 1) / out["actuation_condition"][0]
+            assert 1 - 1e-12 <= ratio <= 3, ratio
+            for l, chain in enumerate(chains):
+                q = out["q"][0, l]
+                J = seapkm.chain_jacobian_derivatives(chain, q, 0 * q, 0 * q, 0 * q)[0]
+                ratio = np.linalg.cond(J, 1) / out["limb_condition"][0, l]
+                assert 1 - 1e-12 <= ratio <= 3, (l, ratio)
