@@ -71,7 +71,8 @@ def torso_sinusoid(duration: float = 4.0) -> seapkm.Sinusoid:
 def torso_point_to_point() -> seapkm.PointToPoint:
     """Rest to rest through three waypoints, segments of 1.0 and 1.5 s."""
     return seapkm.PointToPoint(
-        waypoints=[[0, 0, 0, 0, 0, 0], [0.01, -0.005, 0.01, 0.08, -0.06, 0.1], [-0.008, 0.006, -0.005, -0.05, 0.1, -0.08]],
+        waypoints=[[0, 0, 0, 0, 0, 0], [0.01, -0.005, 0.01, 0.08, -0.06, 0.1],
+                   [-0.008, 0.006, -0.005, -0.05, 0.1, -0.08]],
         durations=[1.0, 1.5],
         rate=100,
     )
@@ -98,17 +99,24 @@ def random_ups_spec(rng: np.random.Generator) -> dict:
 
     Radii 0.1-0.4 m, half angles 5-25 deg, a random rotation of the layout, home height 0.6-2 times
     the larger radius, anchors perturbed by up to 1 cm (z too), a small random home orientation,
-    random platform mass/COM/inertia, random SEA parameters; then every body of every limb gets its
+    random platform mass/COM/inertia, random SEA parameters, a tilted gravity for half of them; then every body of every limb gets its
     own random mass, COM (near the leg) and inertia, except that some S bodies stay massless.
     Body 5 of limb 0 is always massless (the lumping test puts the platform there).
     """
     rb, rp = rng.uniform(0.1, 0.4, size=2)
     hb, hp = rng.uniform(5.0, 25.0, size=2)
-    base_angles, platform_angles = seapkm.hexapod_anchor_angles(hb, hp, rotation=rng.uniform(-60.0, 60.0))
+    rotation = rng.uniform(-60.0, 60.0)
+    base_angles, platform_angles = seapkm.hexapod_anchor_angles(hb, hp, rotation=rotation)
     B = seapkm.anchors_on_circle(rb, base_angles) + rng.uniform(-0.01, 0.01, size=(6, 3))
     P = seapkm.anchors_on_circle(rp, platform_angles) + rng.uniform(-0.01, 0.01, size=(6, 3))
     height = rng.uniform(0.6, 2.0) * max(rb, rp)
     pm = rng.uniform(2.0, 30.0)
+    # half of the models get a tilted gravity vector (|g| = 9.81, within 30 deg of -z)
+    gravity = np.array([0.0, 0.0, -9.81])
+    if rng.random() < 0.5:
+        tilt = rng.normal(0.0, 0.3, 2)
+        gravity = np.array([tilt[0], tilt[1], -1.0])
+        gravity *= 9.81 / np.linalg.norm(gravity)
     spec = seapkm.gough_stewart_spec(
         B,
         P,
@@ -131,6 +139,7 @@ def random_ups_spec(rng: np.random.Generator) -> dict:
         motor_inertia=rng.uniform(5.0, 100.0, size=6),
         motor_damping=rng.uniform(0.0, 50.0, size=6),
         stroke=(-0.45 * height, 0.45 * height),
+        gravity=gravity,
     )
     for l, limb in enumerate(spec["limbs"]):
         for k, body in enumerate(limb["bodies"]):
@@ -168,13 +177,13 @@ def random_ups_family(seed: int = 20240611, n: int = 12, max_tries: int = 40):
     return models, seeds, rejected
 
 
-def random_sinusoid(rng: np.random.Generator, model: seapkm.Pkm, duration: float = 3.0) -> seapkm.Sinusoid:
+def random_sinusoid(rng: np.random.Generator, model: seapkm.Pkm, duration: float = 3.0):
     """Amplitudes scaled with the platform size so legs stay inside their (wide) strokes."""
     size = float(model.platform_home[2, 3])
     amp = np.concatenate([rng.uniform(0.01, 0.04, 3) * size, rng.uniform(0.03, 0.12, 3)])
-    return seapkm.Sinusoid(offset=np.concatenate([rng.uniform(-0.01, 0.01, 3) * size, rng.uniform(-0.03, 0.03, 3)]),
-                           amplitude=amp, omega=rng.uniform(0.8, 3.0, 6), phase=rng.uniform(0, 2 * np.pi, 6),
-                           duration=duration, rate=100)
+    offset = np.concatenate([rng.uniform(-0.01, 0.01, 3) * size, rng.uniform(-0.03, 0.03, 3)])
+    return seapkm.Sinusoid(offset=offset, amplitude=amp, omega=rng.uniform(0.8, 3.0, 6),
+                           phase=rng.uniform(0, 2 * np.pi, 6), duration=duration, rate=100)
 
 
 def random_point_to_point(rng: np.random.Generator, model: seapkm.Pkm) -> seapkm.PointToPoint:
@@ -214,7 +223,7 @@ def rel_error(analytic, reference, scale=None) -> float:
     return float(np.max(np.abs(a - r)) / max(s, 1e-300))
 
 
-def sample_times_away_from(t_lo: float, t_hi: float, n: int, avoid=(), margin: float = 0.05) -> np.ndarray:
+def sample_times_away_from(t_lo: float, t_hi: float, n: int, avoid=(), margin: float = 0.05):
     """n times in (t_lo, t_hi) at least `margin` from every time in `avoid` (waypoints: the 5th
     task derivative jumps there, so difference quotients of d2u would straddle a kink)."""
     t = np.linspace(t_lo, t_hi, 4 * n + 2)[1:-1]
@@ -259,7 +268,7 @@ def body_twist_from_poses(C_at_samples, C_stencil, h: float, stencil=STENCIL5) -
 
 
 def mass_properties_home(model: seapkm.Pkm):
-    """Limb bodies from the model dict: list over limbs of lists of (m, com_world, inertia_world)."""
+    """Limb bodies from the model dict: per limb a list of (m, com_world, inertia_world)."""
     out = []
     for limb in model.spec["limbs"]:
         bodies = []
@@ -290,7 +299,7 @@ def home_body_poses(model: seapkm.Pkm) -> np.ndarray:
     return np.array(s.limb_body_poses())
 
 
-def world_mass_points(model: seapkm.Pkm, body_poses: np.ndarray, platform_poses: np.ndarray, home_poses=None):
+def world_mass_points(model: seapkm.Pkm, body_poses, platform_poses, home_poses=None):
     """COM positions (N, B, 3), rotations relative to home (N, B, 3, 3), masses (B,), home
     world inertias (B, 3, 3) of every body with mass: limb bodies (pose relative to home
     C_k(q) C_k(0)^-1, since body frames are the library's choice) and the platform (last)."""
@@ -316,7 +325,8 @@ def world_mass_points(model: seapkm.Pkm, body_poses: np.ndarray, platform_poses:
     rots.append(rel[:, :3, :3])
     masses.append(float(p["mass"]))
     inertias.append(Rh @ np.asarray(p["inertia"], float) @ Rh.T)
-    return (np.stack(coms, axis=1).reshape(N, -1, 3), np.stack(rots, axis=1), np.array(masses), np.stack(inertias))
+    coms = np.stack(coms, axis=1).reshape(N, -1, 3)
+    return coms, np.stack(rots, axis=1), np.array(masses), np.stack(inertias)
 
 
 def potential_energy(model: seapkm.Pkm, coms, masses) -> np.ndarray:

@@ -56,7 +56,8 @@ def test_single_sample_equals_the_batch_row(which):
             if which == "torso":
                 assert np.array_equal(single[key], batch[key][i]), (i, key)
             else:
-                assert rel_error(single[key], batch[key][i], np.max(np.abs(batch[key]))) < 1e-10, (i, key)
+                scale = np.max(np.abs(batch[key]))
+                assert rel_error(single[key], batch[key][i], scale) < 1e-10, (i, key)
 
 
 @pytest.mark.parametrize("which", ["torso", "general-limb"])
@@ -136,7 +137,7 @@ def test_shipped_torso_model_is_what_its_generator_builds():
     built = seapkm.model_from_dict(module.build()).to_dict()
     shipped = seapkm.load_model(TORSO_MODEL).to_dict()
     d = _diff(shipped, built)
-    assert d is None, f"examples/models/recupera_torso.yaml is stale: {d} (rerun make_recupera_torso.py)"
+    assert d is None, f"recupera_torso.yaml is stale: {d} (rerun make_recupera_torso.py)"
 
 
 @pytest.mark.parametrize("name", sorted(f for f in os.listdir(TRAJ_DIR) if f.endswith(".yaml")))
@@ -164,8 +165,9 @@ def trajectories():
     return {
         "sinusoid": torso_sinusoid(),
         "p2p": torso_point_to_point(),
-        "p2p-fast": seapkm.PointToPoint([[0] * 6, [0.1, -0.2, 0.3, 0.5, -0.4, 0.2], [0.3, 0, 0, 0, 0, 1.0]],
-                                        [0.4, 0.7], rate=100),
+        "p2p-fast": seapkm.PointToPoint(
+            [[0] * 6, [0.1, -0.2, 0.3, 0.5, -0.4, 0.2], [0.3, 0, 0, 0, 0, 1.0]],
+            [0.4, 0.7], rate=100),
     }
 
 
@@ -191,7 +193,8 @@ def test_point_to_point_is_c4_and_at_rest_at_the_waypoints(name):
     derivative is bounded, so the jump over 2e-7 s is ~1e-7 * |x^(5)|). Rest before the start
     and after the end."""
     traj = trajectories()[name]
-    scale = np.max(np.abs(traj.derivatives(np.linspace(0, traj.duration, 2001))), axis=(0, 2)) + 1e-12
+    dense = traj.derivatives(np.linspace(0, traj.duration, 2001))
+    scale = np.max(np.abs(dense), axis=(0, 2)) + 1e-12
     for i, ts in enumerate(traj.starts):
         at = traj.derivatives([ts])[0]
         assert np.allclose(at[0], traj.waypoints[i], rtol=0, atol=1e-12)

@@ -228,8 +228,8 @@ def traj_error(tmp_path, d) -> str:
 
 SINUSOID = {"seapkm": 1, "kind": "sinusoid", "duration": 1.0, "rate": 100, "offset": [0] * 6,
             "amplitude": [0.01] * 6, "omega": [1.0] * 6, "phase": [0] * 6}
-P2P = {"seapkm": 1, "kind": "point-to-point", "rate": 100, "waypoints": [[0] * 6, [0.01] * 6, [0] * 6],
-       "durations": [1.0, 1.0]}
+P2P = {"seapkm": 1, "kind": "point-to-point", "rate": 100,
+       "waypoints": [[0] * 6, [0.01] * 6, [0] * 6], "durations": [1.0, 1.0]}
 
 
 def test_trajectory_unknown_kind(tmp_path):
@@ -237,7 +237,8 @@ def test_trajectory_unknown_kind(tmp_path):
 
 
 def test_trajectory_wrong_length_amplitude(tmp_path):
-    assert "amplitude: expected 6 numbers" in traj_error(tmp_path, {**SINUSOID, "amplitude": [0.01] * 5})
+    msg = traj_error(tmp_path, {**SINUSOID, "amplitude": [0.01] * 5})
+    assert "amplitude: expected 6 numbers" in msg
 
 
 def test_trajectory_negative_duration(tmp_path):
@@ -264,10 +265,13 @@ def small_results():
     return seapkm.solve(torso_model(), torso_sinusoid(0.2))
 
 
+CSV_KEYS = ("theta", "dtheta", "d2theta", "u", "du", "d2u", "qm", "dqm", "d2qm", "tau")
+
+
 def expected_columns(L=6):
     cols = ["t", "x", "y", "z", "a", "b", "c"]
     for i in range(1, L + 1):
-        cols += [f"{k}_{i}" for k in ("theta", "dtheta", "d2theta", "u", "du", "d2u", "qm", "dqm", "d2qm", "tau")]
+        cols += [f"{k}_{i}" for k in CSV_KEYS]
     cols += [f"cond_J_{i}" for i in range(1, L + 1)] + ["cond_A"]
     return cols
 
@@ -325,7 +329,9 @@ def test_results_csv_into_read_only_directory_raises_and_writes_nothing(tmp_path
         d.chmod(stat.S_IRWXU)
 
 
-def test_results_csv_failure_while_writing_leaves_old_file_and_no_partial_file(tmp_path, monkeypatch):
+def test_results_csv_failure_while_writing_leaves_old_file_and_no_partial_file(
+    tmp_path, monkeypatch
+):
     """A failure between writing and publishing the file (here: the final rename) leaves the old
     results.csv untouched and no temporary file behind."""
     r = small_results()

@@ -1,8 +1,8 @@
 """Time derivatives of the PKM solver against central finite differences in time.
 
 Along a sinusoid and a point-to-point trajectory, on the Recupera torso model, on the torso with one
-general (Newton-solved) limb and on a seeded family of random 6-UPS platforms, every returned derivative must equal the 5-point central difference of
-the quantity one order lower, evaluated by the same solver at t +- h, t +- 2h:
+general (Newton-solved) limb and on a seeded family of random 6-UPS platforms, every returned
+derivative must equal the 5-point central difference of the quantity one order lower, evaluated by the same solver at t +- h, t +- 2h:
 du ~ D u, d2u ~ D du, dq ~ D q, ..., d4q ~ D d3q, dtheta ~ D theta, d2theta ~ D dtheta,
 V_p ~ vee(C^-1 D C), dV_p ~ D V_p, d2V_p ~ D dV_p, d3V_p ~ D d2V_p, dqm ~ D qm, d2qm ~ D dqm.
 
@@ -63,7 +63,7 @@ def test_random_family_mostly_accepted():
     """At least 10 random geometries pass the home-condition filter, and most tries are accepted."""
     models, seeds, rejected = family()
     assert len(models) >= 10
-    assert rejected <= len(models) // 2, f"{rejected} geometries rejected for {len(models)} accepted"
+    assert rejected <= len(models) // 2, f"{rejected} rejected for {len(models)} accepted"
 
 
 def _cases():
@@ -83,7 +83,8 @@ def _setup(index: int, kind: str):
         models, seeds, _ = family()
         model = models[index]
         rng = np.random.default_rng(seeds[index] + 1000)
-        traj = random_sinusoid(rng, model) if kind == "sinusoid" else random_point_to_point(rng, model)
+        make = random_sinusoid if kind == "sinusoid" else random_point_to_point
+        traj = make(rng, model)
     if kind == "sinusoid":
         t = sample_times_away_from(0.0, traj.duration, N_SAMPLES)
     else:
@@ -146,7 +147,8 @@ def test_platform_twist_derivatives_match_finite_differences(name, index, kind):
     model, t, at, st = _solve(index, kind)
     N = len(t)
     tw, tw_st = at["platform_twist"], st["platform_twist"]
-    errors = {"V_p": rel_error(tw[:, 0], body_twist_from_poses(at["platform_pose"], st["platform_pose"], H))}
+    V_fd = body_twist_from_poses(at["platform_pose"], st["platform_pose"], H)
+    errors = {"V_p": rel_error(tw[:, 0], V_fd)}
     for k, name_k in ((1, "dV_p"), (2, "d2V_p"), (3, "d3V_p")):
         errors[name_k] = rel_error(tw[:, k], fd_derivative(tw_st[:, k - 1], N, H))
     for k, v in errors.items():

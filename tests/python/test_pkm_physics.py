@@ -72,8 +72,8 @@ def traj_sample_times(traj, n):
 # dE/dt from E at the same offsets. Errors: truncation ~ h^4 |f^(5)| / 30 in both levels
 # (~1e-10 relative for these trajectories at h = 1e-3, larger on the point-to-point blends) and
 # roundoff ~ eps |E| / h ~ 1e-11 W for |E| ~ 100 J (potential energy relative to z = 0). The
-# power scale is max_t sum_i |u_i dtheta_i| (~0.1-10 W). Measured worst 2.6e-10 over the torso and
-# the 12 random models. Tolerance 1e-8 relative to that scale: a missing velocity-product term or
+# power scale is max_t sum_i |u_i dtheta_i| (~0.1-10 W). Measured worst ~2e-10 over the torso and
+# the 13 other models. Tolerance 1e-8 relative to that scale: a missing velocity-product term or
 # a wrong inertia (parallel axis, frame) changes the power by 1e-4..1 relative (a 10 % error in
 # one 0.6 kg leg cylinder already gives 4e-4, see the guard); gravity errors by O(1).
 H_E = 1e-3
@@ -94,7 +94,7 @@ def test_actuator_power_equals_rate_of_mechanical_energy(index):
         dE = fd_derivative(E, len(t), H_E)
         err = float(np.max(np.abs(power - dE)) / scale)
         power_worst[0] = max(power_worst[0], err)
-        assert err < TOL_POWER, f"{traj.kind}: |u.dtheta - dE/dt| / scale = {err:.3g} (scale {scale:.3g} W)"
+        assert err < TOL_POWER, f"{traj.kind}: |u.dtheta - dE/dt| / {scale:.3g} W = {err:.3g}"
 
 
 def test_power_balance_detects_a_missing_body():
@@ -135,7 +135,9 @@ def symmetric_spec(massless_legs: bool, **kw) -> dict:
     home orientation level, gravity along -z. (Six legs equal under 60 degree rotations would
     make base and platform similar hexagons: an architecturally singular Stewart platform.)"""
     base, plat = seapkm.hexapod_anchor_angles(14.0, 21.0, rotation=30.0)
-    legs = dict(cylinder_mass=0.0, rod_mass=0.0, ucross_mass=0.0, ucross_inertia=0.0) if massless_legs else {}
+    legs = {}
+    if massless_legs:
+        legs = dict(cylinder_mass=0.0, rod_mass=0.0, ucross_mass=0.0, ucross_inertia=0.0)
     return seapkm.gough_stewart_spec(
         seapkm.anchors_on_circle(0.25, base), seapkm.anchors_on_circle(0.18, plat), 0.4,
         platform_mass=9.0, platform_com=(0.0, 0.0, 0.07),
@@ -208,7 +210,8 @@ def test_at_rest_u_is_independent_of_sea_parameters_and_tau_equals_u():
     x = rest([0.004, -0.003, 0.005, 0.05, -0.04, 0.06])
     a = seapkm.Solver(model).solve_task(x)
     spec = model.to_dict()
-    spec["actuators"] = {"stiffness": [1e3, 2e4, 5e5, 7e3, 3e4, 9e4], "motor_inertia": [1, 5, 20, 100, 300, 2],
+    spec["actuators"] = {"stiffness": [1e3, 2e4, 5e5, 7e3, 3e4, 9e4],
+                         "motor_inertia": [1, 5, 20, 100, 300, 2],
                          "motor_damping": [0, 100, 3, 40, 7, 1000]}
     b = seapkm.Solver(seapkm.model_from_dict(spec)).solve_task(x)
     scale = np.max(np.abs(a["u"]))
@@ -308,6 +311,9 @@ def test_sea_quantities_satisfy_the_sea_equations(index):
     model, trajs = model_and_trajectories(index)
     K, Mm, Dm = model.stiffness, model.motor_inertia, model.motor_damping
     assert np.allclose(K, model.spec["actuators"]["stiffness"], rtol=0, atol=0)
+    def actuated_rows(q):
+        return np.stack([q[:, l, model.actuated[l]] for l in range(6)], axis=1)
+
     for traj in trajs:
         r = seapkm.solve(model, traj)
         checks = {
@@ -315,9 +321,9 @@ def test_sea_quantities_satisfy_the_sea_equations(index):
             "dqm": (r.dqm, r.dtheta + r.du / K),
             "d2qm": (r.d2qm, r.d2theta + r.d2u / K),
             "tau": (r.tau, Mm * r.d2qm + Dm * r.dqm + r.u),
-            "theta": (r.theta, np.stack([r.q[:, l, model.actuated[l]] for l in range(6)], axis=1)),
-            "dtheta": (r.dtheta, np.stack([r.dq[:, l, model.actuated[l]] for l in range(6)], axis=1)),
-            "d2theta": (r.d2theta, np.stack([r.d2q[:, l, model.actuated[l]] for l in range(6)], axis=1)),
+            "theta": (r.theta, actuated_rows(r.q)),
+            "dtheta": (r.dtheta, actuated_rows(r.dq)),
+            "d2theta": (r.d2theta, actuated_rows(r.d2q)),
         }
         for key, (a, b) in checks.items():
             err = rel_error(a, b)
