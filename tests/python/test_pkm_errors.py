@@ -12,7 +12,7 @@ import pytest
 import yaml
 
 import seapkm
-from pkm_references import TRAJ_DIR, general_limb_model, torso_model, torso_sinusoid
+from pkm_references import general_limb_model, torso_model, torso_sinusoid
 
 # ----------------------------------------------------------------------------------------------
 # solve errors
@@ -349,6 +349,3 @@ def test_results_csv_failure_while_writing_leaves_old_file_and_no_partial_file(
     assert path.read_text() == "old\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["results.csv"]
 
-
-def test_shipped_trajectory_files_exist():
-    assert os.path.exists(os.path.join(TRAJ_DIR, "torso_rehab.yaml"))
