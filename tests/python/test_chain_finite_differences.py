@@ -8,9 +8,9 @@ evaluated in a single batch call (N, n); the batch result is also checked agains
 Error model (f = compared quantity, scale s = 1 + max |f| over the samples):
 - 3-point central difference, step H2: truncation H2^2/6 |f'''| + roundoff ~eps |f| / H2. With
   H2 = 5e-6 roundoff (~2e-11 s) and truncation (~4e-12 |f'''|, f''' up to ~1e2 s on the 10-joint
-  chains) balance; measured worst ~6e-10 relative. Tolerance TOL2 = 2e-8 relative (30x margin).
+  chains) balance; measured worst 2.0e-10 relative. Tolerance TOL2 = 2e-8 relative (100x margin).
 - 5-point stencil (4th order), step H4: truncation H4^4/30 |f^(5)| + roundoff ~eps |f| / H4. With
-  H4 = 2e-4: truncation ~5e-17 |f^(5)| is negligible, roundoff ~1e-12 s; measured worst ~5e-12.
+  H4 = 2e-4: truncation ~5e-17 |f^(5)| is negligible, roundoff ~1e-12 s; measured worst 4.9e-12.
   Tolerance TOL4 = 2e-10 relative (40x margin): 100x tighter than the 3-point test.
 A missing term in a derivative recursion (e.g. one of the ad-products) gives errors of order 1e-2 s
 or more, far above both tolerances (see the guard test at the end).

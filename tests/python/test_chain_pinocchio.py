@@ -6,8 +6,8 @@ point for revolute joints, the previous origin for prismatic ones: checked below
 twists [v; w] and forces [f; m]; seapkm [w; v] and [m; f].
 
 Tolerances: both libraries evaluate the same O(n) recursions in double precision, so differences are
-roundoff: measured below ~2e-14 relative to the magnitude of the compared quantity for up to 10
-joints. We allow 1e-11 relative (x500 margin for other seeds/compilers); any modelling error
+roundoff: measured below 3e-15 relative to the magnitude of the compared quantity for up to 10
+joints. We allow 1e-11 relative (x3000 margin for other seeds/compilers); any modelling error
 (wrong frame, missing parallel-axis term, sign) shows up at 1e-3 or larger.
 """
 
@@ -29,7 +29,7 @@ from chain_references import (
 )
 
 REL = 1e-11  # relative roundoff tolerance (see module docstring)
-N_CHAINS = 60
+N_CHAINS = 100
 
 
 def pin_eval(fn, model, *args):
