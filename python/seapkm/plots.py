@@ -95,17 +95,38 @@ def _lines(ax, t, y, ylabel, title, scale=1.0):
     ax.margins(x=0)
 
 
+class _Decimated:
+    """Every step-th sample (and the last) of a ResultsTable's arrays."""
+
+    def __init__(self, table, step):
+        idx = np.unique(np.concatenate([np.arange(0, len(table.t), step), [len(table.t) - 1]]))
+        self._table, self._idx = table, idx
+        self._n_total = len(table.t)
+
+    def leg_lengths(self, model):
+        return self._table.leg_lengths(model)[self._idx]
+
+    def __getattr__(self, name):
+        value = getattr(self._table, name)
+        if isinstance(value, np.ndarray) and value.shape[:1] == (self._n_total,):
+            return value[self._idx]
+        return value
+
+
 def write_plots(table, model, folder: str) -> list[str]:
     """Write the PNG plots into folder; returns their paths (PLOT_FILES order)."""
     plt = _pyplot()
     _style(plt)
     names = table.names
+    # at most ~2500 points per line: under half a pixel apart at this figure width
+    step = max(1, len(table.t) // 2500)
+    table = _Decimated(table, step)
     t = table.t
     units = actuator_units(table.actuated_types)
     ps, pu = units["pos"]
     vs, vu = units["vel"]
     fu = units["force"][1]
-    sub = f"{table.model_name}: {len(t)} samples over {t[-1] - t[0]:.3g} s"
+    sub = f"{table.model_name}: {table._n_total} samples over {t[-1] - t[0]:.3g} s"
     paths = []
 
     # inverse kinematics: leg lengths (prismatic legs), actuated coordinates and their rates

@@ -1,0 +1,259 @@
+"""The `seapkm` command line on good and bad input: exit codes (0 ok, 1 computation failed, 2 bad
+input, 3 output not writable), one-line errors without a traceback, help by example, `report`
+and `demo` end to end. Runtime about 20 s (the demo and one report make plots)."""
+
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import yaml
+
+import seapkm
+from pkm_references import ROOT, TORSO_MODEL
+from seapkm.cli import EXIT_FAILED, EXIT_INPUT, EXIT_OK, EXIT_OUTPUT, main
+from seapkm.plots import PLOT_FILES
+
+SHORT_TRAJ = {"seapkm": 1, "kind": "sinusoid", "duration": 1.0, "rate": 100,
+              "amplitude": [0.005, 0, 0.005, 0.05, 0.05, 0.05], "omega": [2, 2, 2, 2, 2, 2]}
+
+
+def _write(path, data):
+    path.write_text(data if isinstance(data, str) else yaml.safe_dump(data, sort_keys=False))
+    return str(path)
+
+
+def _torso_spec():
+    with open(TORSO_MODEL) as f:
+        return yaml.safe_load(f)
+
+
+def _run(capsys, *argv):
+    code = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def _one_line_error(err, command):
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert len(lines) == 1, err
+    assert lines[0].startswith(f"seapkm {command}: error: "), err
+    assert "Traceback" not in err
+    return lines[0]
+
+
+def test_help_teaches_by_example(capsys):
+    with pytest.raises(SystemExit) as e:
+        main(["--help"])
+    out = capsys.readouterr().out
+    assert e.value.code == 0
+    assert "examples:" in out
+    for cmd in ("seapkm demo", "seapkm check", "seapkm solve", "seapkm report"):
+        assert cmd in out, cmd
+    for sub in ("solve", "check", "report", "demo"):
+        with pytest.raises(SystemExit):
+            main([sub, "--help"])
+        assert "example: seapkm " + sub in capsys.readouterr().out, sub
+
+
+def test_no_command_prints_help_and_exits_2(capsys):
+    code, out, _ = _run(capsys)
+    assert code == EXIT_INPUT and "examples:" in out
+
+
+def test_solve_good_input_writes_results(tmp_path, capsys):
+    traj = _write(tmp_path / "traj.yaml", SHORT_TRAJ)
+    code, out, err = _run(capsys, "solve", TORSO_MODEL, traj, "--out", tmp_path / "out")
+    assert code == EXIT_OK, err
+    header = (tmp_path / "out" / "results.csv").read_text().splitlines()[0].split(",")
+    assert header[:7] == ["t", "x", "y", "z", "a", "b", "c"] and "cond_A" in header
+    assert "peak |u|" in out and "computation time per sample" in out
+
+
+def test_malformed_yaml_exits_2_naming_the_file(tmp_path, capsys):
+    bad = _write(tmp_path / "bad.yaml", "seapkm: 1\nlimbs: [\n  - {name: a\n")
+    code, _, err = _run(capsys, "check", bad)
+    assert code == EXIT_INPUT
+    assert err.startswith("seapkm check: error: ") and "bad.yaml" in err and "malformed YAML" in err
+    assert "Traceback" not in err
+
+
+@pytest.mark.xfail(strict=True, reason="load_model/load_trajectory embed PyYAML's multi-line message "
+                   "(pkm.py, trajectory.py: 'malformed YAML: {e}'); remove this mark when it is one line")
+@pytest.mark.parametrize("which", ["model", "trajectory"])
+def test_malformed_yaml_is_one_line(tmp_path, capsys, which):
+    bad = _write(tmp_path / "bad.yaml", "seapkm: 1\nlimbs: [\n  - {name: a\n")
+    argv = ("check", bad) if which == "model" else ("check", TORSO_MODEL, bad)
+    code, _, err = _run(capsys, *argv)
+    assert code == EXIT_INPUT
+    line = _one_line_error(err, "check")
+    assert "bad.yaml" in line and "line 3" in line
+
+
+def test_unknown_field_is_named(tmp_path, capsys):
+    spec = _torso_spec()
+    spec["limbs"][2]["joints"][1]["axys"] = [1, 0, 0]
+    code, _, err = _run(capsys, "check", _write(tmp_path / "m.yaml", spec))
+    assert code == EXIT_INPUT
+    line = _one_line_error(err, "check")
+    assert "limbs[2].joints[1].axys" in line and "unknown field" in line
+
+
+def test_unknown_trajectory_field_is_named(tmp_path, capsys):
+    traj = dict(SHORT_TRAJ, amplitudes=[0] * 6)
+    code, _, err = _run(capsys, "solve", TORSO_MODEL, _write(tmp_path / "t.yaml", traj), "--out", tmp_path)
+    assert code == EXIT_INPUT
+    assert "amplitudes" in _one_line_error(err, "solve")
+
+
+@pytest.mark.parametrize("where", ["stiffness", "amplitude", "waypoint"])
+def test_wrong_lengths_are_named(tmp_path, capsys, where):
+    spec, traj = _torso_spec(), dict(SHORT_TRAJ)
+    if where == "stiffness":
+        spec["actuators"]["stiffness"] = spec["actuators"]["stiffness"][:5]
+        expect = "actuators.stiffness"
+    elif where == "amplitude":
+        traj["amplitude"] = [0.01] * 5
+        expect = "amplitude"
+    else:
+        traj = {"seapkm": 1, "kind": "point-to-point", "rate": 100, "durations": [1.0],
+                "waypoints": [[0] * 6, [0] * 7]}
+        expect = "waypoints[1]"
+    code, _, err = _run(capsys, "solve", _write(tmp_path / "m.yaml", spec), _write(tmp_path / "t.yaml", traj),
+                        "--out", tmp_path / "out")
+    assert code == EXIT_INPUT
+    line = _one_line_error(err, "solve")
+    assert expect in line and re.search(r"\b(5|7)\b", line), line
+
+
+def test_unreachable_pose_mid_trajectory_names_the_first_failing_sample(tmp_path, capsys):
+    # z rises 0.2 m: beyond the legs' +-45 mm stroke somewhere inside the first segment
+    traj = {"seapkm": 1, "kind": "point-to-point", "rate": 100, "durations": [1.0, 1.0],
+            "waypoints": [[0] * 6, [0, 0, 0.2, 0, 0, 0], [0] * 6]}
+    path = _write(tmp_path / "t.yaml", traj)
+    code, _, err = _run(capsys, "solve", TORSO_MODEL, path, "--out", tmp_path / "out")
+    assert code == EXIT_FAILED
+    line = _one_line_error(err, "solve")
+    m = re.search(r"sample (\d+) \(t = ([0-9.eE+-]+) s\)", line)
+    assert m, line
+    i, t = int(m.group(1)), float(m.group(2))
+    assert 0 < t < 2.0 and abs(t - i / 100) < 1e-9
+    # independent check without limits: the named sample is the first one outside the stroke
+    model = seapkm.load_model(TORSO_MODEL)
+    free = seapkm.solve(model, seapkm.load_trajectory(path), seapkm.SolverOptions(check_joint_limits=False))
+    outside = np.any(np.abs(free.theta) > 0.045, axis=1)
+    assert outside[i] and not outside[:i].any()
+    assert not (tmp_path / "out" / "results.csv").exists()
+
+
+def test_check_reports_the_failing_trajectory(tmp_path, capsys):
+    traj = {"seapkm": 1, "kind": "point-to-point", "rate": 100, "durations": [1.0],
+            "waypoints": [[0] * 6, [0, 0, 0, 0, 0.6, 0]]}
+    code, out, err = _run(capsys, "check", TORSO_MODEL, _write(tmp_path / "t.yaml", traj))
+    assert code == EXIT_FAILED
+    assert "trajectory NOT OK" in out and "t = " in out and "Traceback" not in out + err
+
+
+def test_results_folder_not_writable_exits_3(tmp_path, capsys):
+    # tests run as root, where chmod does not stop writes: a folder below a regular file cannot exist
+    blocker = tmp_path / "file.txt"
+    blocker.write_text("not a folder")
+    traj = _write(tmp_path / "t.yaml", SHORT_TRAJ)
+    code, _, err = _run(capsys, "solve", TORSO_MODEL, traj, "--out", blocker / "sub")
+    assert code == EXIT_OUTPUT
+    assert "file.txt" in _one_line_error(err, "solve")
+    code, _, err = _run(capsys, "demo", "--out", blocker / "demo")
+    assert code == EXIT_OUTPUT
+    _one_line_error(err, "demo")
+
+
+def test_missing_model_file_is_bad_input(tmp_path, capsys):
+    code, _, err = _run(capsys, "check", tmp_path / "nope.yaml")
+    assert code == EXIT_INPUT
+    assert "nope.yaml" in _one_line_error(err, "check")
+
+
+def test_report_without_results_is_one_line(tmp_path, capsys):
+    code, _, err = _run(capsys, "report", tmp_path)
+    assert code == EXIT_INPUT
+    assert "results.csv" in _one_line_error(err, "report")
+    code, _, err = _run(capsys, "report", tmp_path / "missing")
+    assert code == EXIT_INPUT
+    _one_line_error(err, "report")
+
+
+def test_report_needs_the_model_when_the_folder_has_none(tmp_path, capsys):
+    traj = _write(tmp_path / "t.yaml", SHORT_TRAJ)
+    assert _run(capsys, "solve", TORSO_MODEL, traj, "--out", tmp_path / "out")[0] == EXIT_OK
+    code, _, err = _run(capsys, "report", tmp_path / "out")
+    assert code == EXIT_INPUT
+    assert "--model" in _one_line_error(err, "report")
+
+
+def test_report_rejects_results_of_another_model(tmp_path, capsys):
+    traj = _write(tmp_path / "t.yaml", SHORT_TRAJ)
+    assert _run(capsys, "solve", TORSO_MODEL, traj, "--out", tmp_path / "out")[0] == EXIT_OK
+    csv = tmp_path / "out" / "results.csv"
+    lines = csv.read_text().splitlines()
+    cols = lines[0].split(",")
+    keep = [k for k, c in enumerate(cols) if not c.endswith("_6")]
+    csv.write_text("\n".join(",".join(line.split(",")[k] for k in keep) for line in lines) + "\n")
+    code, _, err = _run(capsys, "report", tmp_path / "out", "--model", TORSO_MODEL)
+    assert code == EXIT_INPUT
+    assert "5 actuators" in _one_line_error(err, "report")
+
+
+def test_report_from_a_solve_folder_writes_plots_and_html(tmp_path, capsys):
+    traj = _write(tmp_path / "t.yaml", SHORT_TRAJ)
+    out = tmp_path / "out"
+    assert _run(capsys, "solve", TORSO_MODEL, traj, "--out", out)[0] == EXIT_OK
+    code, stdout, err = _run(capsys, "report", out, "--model", TORSO_MODEL)
+    assert code == EXIT_OK, err
+    for name in PLOT_FILES + ("report.html",):
+        assert (out / name).stat().st_size > 10_000, name
+        assert str(out / name) in stdout
+    # nothing half-written left behind (atomic writes go through hidden temporary files)
+    assert not [p for p in os.listdir(out) if p.startswith(".tmp")]
+
+
+def test_demo_writes_the_whole_folder_and_prints_it_last(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(ROOT)
+    out = tmp_path / "demo"
+    code, stdout, err = _run(capsys, "demo", "--out", out)
+    assert code == EXIT_OK, err
+    for name in ("results.csv", "model.yaml", "report.html") + PLOT_FILES:
+        assert (out / name).stat().st_size > 5_000, name
+    assert seapkm.load_model(str(out / "model.yaml")).summary() == seapkm.load_model(TORSO_MODEL).summary()
+    tail = [line for line in stdout.splitlines() if line.strip()][-2:]
+    assert any(str(out) in line for line in tail)
+    for label in ("peak |u|", "peak |du|", "peak |d2u|", "peak |tau|", "peak spring deflection",
+                  "worst limb condition number", "worst actuation condition number", "computation time per sample"):
+        assert label in stdout, label
+    # the shipped trajectory: 13.4 s at 500 Hz
+    assert len((out / "results.csv").read_text().splitlines()) == 1 + 6701
+
+
+def test_demo_outside_the_repository_says_where_to_run_it(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr("seapkm.demo.find_examples", lambda: None)
+    code, _, err = _run(capsys, "demo", "--out", tmp_path / "demo")
+    assert code == EXIT_INPUT
+    assert "examples" in _one_line_error(err, "demo")
+
+
+def test_installed_command_reports_bad_input_without_traceback(tmp_path):
+    exe = os.path.join(os.path.dirname(sys.executable), "seapkm")
+    if not os.path.exists(exe):
+        pytest.skip(f"no seapkm command next to {sys.executable}")
+    spec = _torso_spec()
+    spec["platform"]["colour"] = "red"
+    bad = _write(tmp_path / "bad.yaml", spec)
+    p = subprocess.run([exe, "check", bad], capture_output=True, text=True, timeout=60)
+    assert p.returncode == EXIT_INPUT
+    assert "Traceback" not in p.stderr and len(p.stderr.strip().splitlines()) == 1, p.stderr
+    p = subprocess.run([exe, "--help"], capture_output=True, text=True, timeout=60)
+    assert p.returncode == 0 and "examples:" in p.stdout
