@@ -151,16 +151,20 @@ def _combine(parts):
 
 
 def to_mjcf(model: Pkm, *, sea: bool = False, timestep: float = 2.5e-4, integrator: str = "RK4",
-            solref=(0.002, 1.0), solimp=(0.9999, 0.9999, 0.001, 0.5, 2.0), closure: str = "auto",
+            solref=None, solimp=(0.9999, 0.9999, 0.001, 0.5, 2.0), closure: str = "auto",
             massless_mass: float = 1e-9, massless_inertia: float = 1e-12, visual: bool = True) -> str:
     """MJCF XML text of the model (construction: module docstring).
 
     closure: 'auto' (connect where the limb ends in a spherical joint with massless intermediate
     bodies, weld otherwise) or 'weld' (every limb exported joint by joint and welded). solref /
-    solimp apply to the closure constraints (MuJoCo's soft-constraint parameters; the defaults
-    make them stiff for small time steps; note MuJoCo clamps the solref time constant to at least
-    2 * timestep).
+    solimp apply to the closure constraints (MuJoCo's soft-constraint parameters). The default
+    solref (2 * timestep, 1) is the stiffest time constant MuJoCo accepts (it clamps smaller ones)
+    and the default solimp (0.9999, 0.9999, ...) makes the constraints nearly hard: the constraint
+    drift then stays near the integration-error level (a fixed 0.002 s time constant gave 30x
+    larger tracking errors with the SEA export; measured in tests/python/test_mujoco_*.py).
     """
+    if solref is None:
+        solref = (2.0 * timestep, 1.0)
     if closure not in ("auto", "weld"):
         raise ValueError(f"closure: expected 'auto' or 'weld', got {closure!r}")
     if massless_mass <= 0 or massless_inertia <= 0:

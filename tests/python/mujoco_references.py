@@ -166,9 +166,10 @@ def mujoco_inverse_forces(model: seapkm.Pkm, res, i: int, mj_model, mj_data, *, 
 
 
 def rotation_angle(R_a, R_b) -> float:
-    """Angle of R_a^T R_b (rad)."""
-    c = 0.5 * (np.trace(R_a.T @ R_b) - 1.0)
-    return float(np.arccos(np.clip(c, -1.0, 1.0)))
+    """Angle of R_a^T R_b (rad), by atan2 (arccos of the trace loses accuracy below ~1e-7 rad)."""
+    R = R_a.T @ R_b
+    s = 0.5 * np.linalg.norm([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    return float(np.arctan2(s, 0.5 * (np.trace(R) - 1.0)))
 
 
 def simulate_open_loop(model: seapkm.Pkm, traj, t0: float, horizon: float, dt: float, *, sea=False,

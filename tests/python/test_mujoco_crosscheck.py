@@ -7,7 +7,7 @@ The MJCF comes from seapkm.mjcf.to_mjcf (legs as U-P body chains, the platform a
     equations of motion M qacc + bias = B u + J_eq^T lambda (M from mj_fullM, bias = qfrc_bias,
     J_eq from mj_jac at the S centres; no soft-constraint solver) are solved for (u, lambda) by
     least squares. Both sides are exact rigid-body dynamics of the same mechanism evaluated in double
-    precision, so the disagreement is roundoff: measured <= 5e-15 relative to max|u| (torso and
+    precision, so the disagreement is roundoff: measured <= 1.1e-14 relative to max|u| (torso and
     random hexapods). Tolerance 1e-10: x1e4 margin for other platforms/compilers, while any
     modelling error (a COM, an inertia rotation, a sign, the free-joint velocity convention) gives
     1e-3 or more. With weld closures (all S hinges exported, their bodies given 1e-9 kg / 1e-12 kg m^2)
@@ -20,7 +20,7 @@ The MJCF comes from seapkm.mjcf.to_mjcf (legs as U-P body chains, the platform a
     5.5e-7 rad of seapkm's reference (measured); tolerances 1e-5 m and 5e-5 rad (x100 margin). With
     leg 1's force +1% the error reaches ~1e-2 m: we require it to be > 100x the nominal error and
     > 1e-3 m, so the test fails if seapkm's u were wrong by 1%.
-Runtime: about 6 s on one core.
+Runtime: about 6-9 s on one core (MuJoCo stepping ~0.5 s per 0.5 s simulated run).
 """
 
 from __future__ import annotations
@@ -106,6 +106,21 @@ def test_u_matches_mujoco_with_a_massless_U_cross():
     traj = random_sinusoid(5)
     worst = _check_inverse(model, traj, np.linspace(0.0, traj.duration, 5), tol=U_REL_WELD)
     print(f"\n(i) massless U cross: worst relative u disagreement {worst:.2e}")
+
+
+def test_u_matches_mujoco_when_the_last_S_body_has_mass():
+    # the last S body moves rigidly with the platform: the export merges its mass into the platform
+    model = random_hexapod(7)
+    spec = model.to_dict()
+    rng = np.random.default_rng(7)
+    for limb in spec["limbs"]:
+        centre = np.asarray(limb["joints"][5]["point"], float)
+        limb["bodies"][5] = {"mass": 0.3, "com": (centre + rng.uniform(-0.03, 0.03, 3)).tolist(),
+                             "inertia": (1e-4 * np.eye(3) + 2e-5 * np.diag(rng.uniform(0, 1, 3))).tolist()}
+    model = seapkm.model_from_dict(spec)
+    assert closure_kinds(model) == ["connect"] * 6
+    worst = _check_inverse(model, random_sinusoid(7), np.linspace(0.0, 2.0, 5))
+    print(f"\n(i) massive last S body (merged into the platform): worst relative u disagreement {worst:.2e}")
 
 
 def test_u_matches_mujoco_with_weld_closures_and_tiny_mass_effect_scales(torso):
