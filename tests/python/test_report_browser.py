@@ -1,0 +1,132 @@
+"""report.html in a real headless browser: Debian's chromium driven by Playwright for Python.
+
+Checks: no console errors, no request other than the file itself, the 3D scene and the plots
+draw (screenshots are not blank), the animation advances when played and stops when paused, the
+slider moves it. Skipped (with the reason) only when /usr/bin/chromium or playwright is absent:
+tests/browser/install_browser.sh installs chromium. Runtime about 10 s (a short demo-like report,
+browser start, a few waits of a second).
+"""
+
+from __future__ import annotations
+
+import io
+import os
+
+import numpy as np
+import pytest
+
+import seapkm
+from pkm_references import torso_model, torso_point_to_point
+from seapkm.report import read_results, write_report
+
+CHROMIUM = "/usr/bin/chromium"
+ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+        "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+
+if not os.path.exists(CHROMIUM):
+    pytest.skip(f"{CHROMIUM} not installed (run tests/browser/install_browser.sh)", allow_module_level=True)
+playwright_api = pytest.importorskip("playwright.sync_api", reason="playwright (PyPI) not installed")
+
+
+@pytest.fixture(scope="module")
+def report_path(tmp_path_factory):
+    """A report of the torso model along the shipped-style point-to-point motion."""
+    folder = str(tmp_path_factory.mktemp("browser"))
+    model = torso_model()
+    seapkm.solve(model, torso_point_to_point()).to_csv(os.path.join(folder, "results.csv"))
+    write_report(folder, read_results(os.path.join(folder, "results.csv"), model), model, png=False)
+    return os.path.join(folder, "report.html")
+
+
+@pytest.fixture(scope="module")
+def page(report_path):
+    with playwright_api.sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+        context = browser.new_context(viewport={"width": 1400, "height": 900})
+        pg = context.new_page()
+        pg.console_errors, pg.requests = [], []
+        pg.on("console", lambda m: pg.console_errors.append(m.text) if m.type == "error" else None)
+        pg.on("pageerror", lambda e: pg.console_errors.append(f"uncaught: {e}"))
+        pg.on("request", lambda r: pg.requests.append(r.url))
+        pg.goto("file://" + report_path)
+        pg.wait_for_function("window.seapkmReport !== undefined", timeout=10_000)
+        yield pg
+        browser.close()
+
+
+def _pixels(png: bytes) -> np.ndarray:
+    import matplotlib.image as mpimg
+
+    return mpimg.imread(io.BytesIO(png), format="png")[..., :3]
+
+
+def _time_text(page) -> str:
+    return page.inner_text("#time")
+
+
+def test_page_loads_without_console_errors_or_requests(page, report_path):
+    page.wait_for_timeout(500)
+    assert page.console_errors == []
+    # exactly the file itself: no script, style, font, image or fetch from anywhere
+    assert [u for u in page.requests if not u.startswith("data:")] == ["file://" + report_path]
+
+
+def test_scene_draws_something(page):
+    img = _pixels(page.locator("#scene").screenshot())
+    # a blank canvas (or only the background gradient) has a tiny spread; legs and platform add
+    # bright and coloured pixels: demand a spread of 0.05 and over 2 % pixels far from the background
+    assert img.std() > 0.05
+    background = np.median(img.reshape(-1, 3), axis=0)
+    far = np.linalg.norm(img - background, axis=-1) > 0.25
+    assert far.mean() > 0.02
+
+
+def test_every_plot_draws(page):
+    canvases = page.locator("canvas[data-plot]")
+    n = canvases.count()
+    assert n >= 10
+    # one screenshot of the plot grid, cut into the canvases (CSS pixels = device pixels here)
+    grid = page.locator("#plots")
+    origin = grid.bounding_box()
+    img = _pixels(grid.screenshot())
+    for k in range(n):
+        b = canvases.nth(k).bounding_box()
+        x0, y0 = int(b["x"] - origin["x"]), int(b["y"] - origin["y"])
+        part = img[y0:y0 + int(b["height"]), x0:x0 + int(b["width"])]
+        assert part.size > 0 and part.std() > 0.02, k
+
+
+def test_animation_advances_when_played_and_holds_when_paused(page):
+    button = page.locator("#play")
+    if button.inner_text().strip() == "Pause":  # it starts playing on load
+        button.click()
+    assert button.inner_text().strip() == "Play"
+    page.evaluate("window.seapkmReport.seek(0.5)")
+    t_paused = _time_text(page)
+    scene_paused = _pixels(page.locator("#scene").screenshot())
+    page.wait_for_timeout(600)
+    assert _time_text(page) == t_paused
+    button.click()
+    page.wait_for_timeout(1200)
+    t_played = _time_text(page)
+    scene_played = _pixels(page.locator("#scene").screenshot())
+    button.click()
+    assert t_played != t_paused
+    assert float(t_played.split()[2]) > float(t_paused.split()[2])
+    # the legs moved and changed colour: some pixels differ clearly
+    assert (np.abs(scene_played - scene_paused).max(axis=-1) > 0.1).mean() > 0.002
+    assert page.console_errors == []
+
+
+def test_slider_scrubs_to_the_chosen_frame(page):
+    n_frames = int(page.get_attribute("#scrub", "max")) + 1
+    duration = float(_time_text(page).split()[5])
+    assert abs(n_frames - (30 * duration + 1)) <= 1  # 30 frames per second of motion
+    if page.locator("#play").inner_text().strip() == "Pause":
+        page.locator("#play").click()
+    page.evaluate("""(k) => { const s = document.getElementById('scrub'); s.value = String(k);
+                      s.dispatchEvent(new Event('input')); }""", n_frames // 2)
+    t_mid = float(_time_text(page).split()[2])
+    t_end = float(_time_text(page).split()[5])
+    assert abs(t_mid - t_end / 2) < 0.1
+    assert page.locator("#play").inner_text().strip() == "Play"
