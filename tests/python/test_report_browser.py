@@ -87,8 +87,9 @@ def test_every_plot_draws(page):
     assert n >= 10
     # one screenshot of the plot grid, cut into the canvases (CSS pixels = device pixels here)
     grid = page.locator("#plots")
-    origin = grid.bounding_box()
     img = _pixels(grid.screenshot())
+    origin = grid.bounding_box()  # after the screenshot, which may have scrolled the page
+    assert abs(img.shape[0] - origin["height"]) <= 2
     for k in range(n):
         b = canvases.nth(k).bounding_box()
         x0, y0 = int(b["x"] - origin["x"]), int(b["y"] - origin["y"])
