@@ -67,17 +67,23 @@ void bind_chain(nb::module_& m) {
         for (int k = 0; k < c.n; ++k) Y.row(k) = c.Y[k].transpose();
         return Y;
       })
-      .def_prop_ro("body_frames_home", [](const ChainModel& c) {
-        OutArray out = new_array({size_t(c.n), 4, 4});
-        for (int k = 0; k < c.n; ++k) write_pose(out.data() + 16 * k, c.A[k]);
-        return out;
-      })
-      .def_prop_ro("spatial_inertias", [](const ChainModel& c) {
-        OutArray out = new_array({size_t(c.n), 6, 6});
-        for (int k = 0; k < c.n; ++k)
-          Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(out.data() + 36 * k) = c.M[k].matrix();
-        return out;
-      });
+      .def_prop_ro(
+          "body_frames_home",
+          [](const ChainModel& c) {
+            OutArray out = new_array({size_t(c.n), 4, 4});
+            for (int k = 0; k < c.n; ++k) write_pose(out.data() + 16 * k, c.A[k]);
+            return out;
+          },
+          nb::rv_policy::move)
+      .def_prop_ro(
+          "spatial_inertias",
+          [](const ChainModel& c) {
+            OutArray out = new_array({size_t(c.n), 6, 6});
+            for (int k = 0; k < c.n; ++k)
+              Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(out.data() + 36 * k) = c.M[k].matrix();
+            return out;
+          },
+          nb::rv_policy::move);
 
   // q: (N, n) -> poses (N, n, 4, 4) of every body
   m.def("_chain_forward_kinematics", [](const ChainModel& model, InArray q) {
