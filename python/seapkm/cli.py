@@ -168,6 +168,58 @@ def cmd_demo(args) -> int:
     return run_demo(args.out)
 
 
+def cmd_simulate(args) -> int:
+    from seapkm.simulate import SimulationError, scaled_model, simulate
+
+    model, traj = _load(args.model, args.trajectory)
+    for name, value in (("--mass-scale", args.mass_scale), ("--rtol", args.rtol), ("--atol", args.atol)):
+        if not np.isfinite(value) or value <= 0:
+            raise UserError(f"{name}: expected a positive number, got {value:g}")
+    if args.duration is not None and not (np.isfinite(args.duration) and args.duration > 0):
+        raise UserError(f"--duration: expected a positive number of seconds, got {args.duration:g}")
+    if args.offset is not None and not np.all(np.isfinite(args.offset)):
+        raise UserError("--offset: expected 6 finite numbers (x y z in m, a b c in rad)")
+    gains = {}
+    if args.controller == "flatness":
+        gains = {"pole": args.pole, "integral": not args.no_integral}
+    elif args.controller == "pd":
+        gains = {"bandwidth": args.pd_bandwidth}
+    plant = scaled_model(model, args.mass_scale) if args.mass_scale != 1.0 else model
+    out = _prepare_out_dir(args.out)
+    try:
+        sim = simulate(model, traj, args.controller, plant_model=plant, duration=args.duration, offset=args.offset,
+                       rtol=args.rtol, atol=args.atol, rate=args.rate, gains=gains)
+    except SimulationError as e:
+        print(f"seapkm simulate: error: {e}", file=sys.stderr)
+        return EXIT_FAILED
+    path = os.path.join(out, "tracking.csv")
+    try:
+        sim.to_csv(path)
+    except OSError as e:
+        raise UserError(f"{path}: cannot write ({e.strerror})", EXIT_OUTPUT) from None
+    print(f"wrote {path}: {len(sim.t)} samples over {sim.t[-1] - sim.t[0]:.6g} s, controller {sim.controller}, "
+          f"plant masses x{args.mass_scale:g}; {sim.seconds:.1f} s, {sim.nfev} evaluations")
+    print(f"  max position error     {sim.max_pos_err:12.5g} m")
+    print(f"  max orientation error  {sim.max_rot_err:12.5g} rad")
+    print(f"  final position error   {sim.pos_err[-1]:12.5g} m")
+    print(f"  final orientation error{sim.rot_err[-1]:12.5g} rad")
+    return EXIT_OK
+
+
+def cmd_export_mjcf(args) -> int:
+    try:
+        from seapkm.mjcf import export_mjcf
+    except ImportError:
+        raise UserError("the MJCF export (seapkm.mjcf) is not available in this installation", EXIT_FAILED) from None
+    model, _ = _load(args.model)
+    try:
+        export_mjcf(model, args.out, sea=args.sea)
+    except OSError as e:
+        raise UserError(f"{args.out}: cannot write ({e.strerror})", EXIT_OUTPUT) from None
+    print(f"wrote {args.out}: MJCF of {model.name!r}{' with SEA motors and springs' if args.sea else ''}")
+    return EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="seapkm",
@@ -214,6 +266,41 @@ def build_parser() -> argparse.ArgumentParser:
                        epilog="example: seapkm demo --out out/demo")
     d.add_argument("--out", default=os.path.join("out", "demo"), metavar="DIR")
     d.set_defaults(func=cmd_demo)
+
+    from seapkm.controllers import CONTROLLERS
+
+    sm = sub.add_parser("simulate", help="closed-loop simulation of the SEA-driven PKM along a trajectory",
+                        description="Simulate MODEL's SEA-driven mechanism tracking TRAJ with a controller; write "
+                        "DIR/tracking.csv (t, pos_err in m, rot_err in rad, then the state) and print the maximum "
+                        "errors (docs/simulation.md).",
+                        epilog="example: seapkm simulate examples/models/recupera_torso.yaml "
+                               "examples/trajectories/torso_rehab.yaml --controller flatness --mass-scale 1.05 "
+                               "--offset 0.002 0 0 0 0.01 0 --duration 2 --out out/sim")
+    sm.add_argument("model")
+    sm.add_argument("trajectory")
+    sm.add_argument("--controller", default="sea-feedforward", choices=list(CONTROLLERS))
+    sm.add_argument("--out", required=True, metavar="DIR")
+    sm.add_argument("--duration", type=float, metavar="T", help="simulated seconds (default: the trajectory's)")
+    sm.add_argument("--mass-scale", type=float, default=1.0, metavar="S",
+                    help="plant masses and inertias x S (the controller keeps the nominal model)")
+    sm.add_argument("--offset", type=float, nargs=6, metavar=("X", "Y", "Z", "A", "B", "C"),
+                    help="initial platform offset in task coordinates (m, rad)")
+    sm.add_argument("--rtol", type=float, default=1e-8, help="integrator relative tolerance (default 1e-8)")
+    sm.add_argument("--atol", type=float, default=1e-10, help="integrator absolute tolerance (default 1e-10)")
+    sm.add_argument("--rate", type=float, help="output samples per second (default: the trajectory's)")
+    sm.add_argument("--pole", type=float, default=30.0, help="flatness: closed-loop poles at -POLE rad/s (default 30)")
+    sm.add_argument("--no-integral", action="store_true", help="flatness: without integral action")
+    sm.add_argument("--pd-bandwidth", type=float, default=30.0, help="pd: motor loop bandwidth in rad/s (default 30)")
+    sm.set_defaults(func=cmd_simulate)
+
+    mj = sub.add_parser("export-mjcf", help="write an MJCF (MuJoCo) model of the mechanism",
+                        description="Write an MJCF of MODEL (seapkm.mjcf); with --sea each actuator becomes a motor "
+                        "joint coupled to its leg by a spring.",
+                        epilog="example: seapkm export-mjcf examples/models/recupera_torso.yaml --sea --out torso.xml")
+    mj.add_argument("model")
+    mj.add_argument("--sea", action="store_true", help="include the series elastic actuators (motors and springs)")
+    mj.add_argument("--out", required=True, metavar="FILE")
+    mj.set_defaults(func=cmd_export_mjcf)
     return p
 
 
