@@ -174,7 +174,9 @@ def chain_twist_derivatives(chain: Chain, q, dq, d2q, d3q, d4q, include_gravity:
     """Body-fixed twists of all bodies and their first three time derivatives.
 
     Returns ``(V, dV, d2V, d3V)``, each (n, 6) or (N, n, 6). With ``include_gravity`` the base has the
-    apparent acceleration (0; -g), as in the inverse dynamics.
+    apparent acceleration (0; -g), as in the inverse dynamics: dV, d2V, d3V are then the twist
+    derivatives of a base accelerating upwards at g (not the time derivatives of the returned dV
+    along a motion with a base at rest), which is what the inverse dynamics needs.
     """
     a, single = _batch(chain, {"q": q, "dq": dq, "d2q": d2q, "d3q": d3q, "d4q": d4q})
     out = _core._chain_twist_derivatives(chain._model, *a.values(), bool(include_gravity))

@@ -115,15 +115,17 @@ class Solver:
         """Forget the warm start (next IK starts from the home configuration)."""
         self._solver.reset()
 
-    def solve_task(self, x) -> dict:
+    def solve_task(self, x, t=None) -> dict:
         """One sample: x (5, 6) task coordinates and derivatives -> dict of (L,) arrays.
 
-        The inverse kinematics is warm-started from the previous call.
+        The inverse kinematics is warm-started from the previous call. ``t`` (optional) is only
+        used to name the time in an error.
         """
         x = _check_task(x, single=True)
         out = self._solver.solve_task_batch(x[None])
         if out["failed_index"] >= 0:
-            raise SolveError(out["message"])
+            when = f"t = {float(t):.6g} s: " if t is not None else ""
+            raise SolveError(f"{when}{out['message']}", index=None, time=None if t is None else float(t))
         return {k: (v[0] if isinstance(v, np.ndarray) else v) for k, v in out.items()
                 if k not in ("failed_index", "message")}
 
