@@ -21,7 +21,8 @@ EPILOG = textwrap.dedent("""\
       seapkm demo                                   # the Recupera-Reha torso example -> out/demo/
       seapkm check examples/models/recupera_torso.yaml examples/trajectories/torso_rehab.yaml
       seapkm solve examples/models/recupera_torso.yaml examples/trajectories/torso_rehab.yaml --out out/rehab
-      seapkm report out/rehab                        # plots and report.html from a results folder
+      seapkm report out/rehab --model examples/models/recupera_torso.yaml   # plots and report.html
+      seapkm report out/demo                         # a folder holding model.yaml needs no --model
       seapkm solve MODEL TRAJ --out DIR --max-condition 1e4   # fail on samples near a singularity
 
     files: docs/formats.md describes the model, trajectory and results formats.

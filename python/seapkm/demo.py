@@ -71,6 +71,7 @@ def run_demo(out_dir: str) -> int:
         tmp = os.path.join(out, ".model.yaml.tmp")
         shutil.copyfile(model_path, tmp)
         os.replace(tmp, os.path.join(out, "model.yaml"))
+        print("writing the plots and report.html ...", flush=True)
         table = read_results(csv_path, model)
         table.seconds_per_sample = results.seconds_per_sample
         paths = write_report(out, table, model, note=f"{os.path.basename(traj_path)}")

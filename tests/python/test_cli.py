@@ -171,6 +171,17 @@ def test_results_folder_not_writable_exits_3(tmp_path, capsys):
     _one_line_error(err, "demo")
 
 
+def test_report_that_cannot_be_written_exits_3(tmp_path, capsys):
+    traj = _write(tmp_path / "t.yaml", SHORT_TRAJ)
+    out = tmp_path / "out"
+    assert _run(capsys, "solve", TORSO_MODEL, traj, "--out", out)[0] == EXIT_OK
+    (out / "report.html").mkdir()  # a folder where the file should go: the final rename fails
+    code, _, err = _run(capsys, "report", out, "--model", TORSO_MODEL)
+    assert code == EXIT_OUTPUT
+    assert "cannot write" in _one_line_error(err, "report")
+    assert not [p for p in os.listdir(out) if p.startswith(".tmp")]
+
+
 def test_missing_model_file_is_bad_input(tmp_path, capsys):
     code, _, err = _run(capsys, "check", tmp_path / "nope.yaml")
     assert code == EXIT_INPUT

@@ -181,7 +181,7 @@
     var platformDrawn = false;
     function drawPlatform() {
       polygon(g, platPts, "rgba(185,205,240,0.30)", "rgba(225,235,250,0.95)");
-      axesTriad(g, proj, A.origin[f], A.axes[f], radius * 0.45, 1.0);
+      axesTriad(g, proj, A.origin[f], A.axes[f], radius * 0.3, 1.0);
       platformDrawn = true;
     }
     legs.forEach(function (leg) {
