@@ -130,8 +130,9 @@ def write_plots(table, model, folder: str) -> list[str]:
     paths = []
 
     # inverse kinematics: leg lengths (prismatic legs), actuated coordinates and their rates
-    prismatic = all(k == "prismatic" for k in table.actuated_types)
-    rows = 3 if prismatic and model is not None else 2
+    from seapkm.report import has_leg_lengths
+
+    rows = 3 if has_leg_lengths(model) else 2
     fig, axes = _figure(plt, rows, "Inverse kinematics of the actuated joints", sub)
     k = 0
     if rows == 3:

@@ -73,11 +73,17 @@ class ResultsTable:
         self.seconds_per_sample = float("nan")
 
     def leg_lengths(self, model) -> np.ndarray:
-        """(N, L) distance between base and platform anchor = home length + theta (prismatic legs)."""
+        """(N, L) distance between base and platform anchor = home length + theta (UPS legs)."""
         home = platform_poses(model, np.zeros((1, 6)))[0]
         P = model.platform_points() @ home[:3, :3].T + home[:3, 3]
         home_length = np.linalg.norm(P - model.base_points(), axis=1)
         return home_length[None, :] + self.theta
+
+
+def has_leg_lengths(model) -> bool:
+    """Leg length = home length + theta holds for UPS legs (prismatic actuator between the two
+    spherical/universal centres), i.e. when every limb is a UPS limb."""
+    return model is not None and all(model.limb_is_ups) and all(k == "prismatic" for k in model.actuated_types)
 
 
 def read_results(path: str, model=None) -> ResultsTable:
@@ -168,7 +174,7 @@ def _report_data(table, model, trajectory_note=""):
         return [{"name": table.names[i], "color": colors[i], "y": _round(y[pi, i] * scale)} for i in range(L)]
 
     plots = []
-    if all(k == "prismatic" for k in table.actuated_types):
+    if has_leg_lengths(model):
         plots.append({"id": "length", "title": "Leg length", "unit": "mm",
                       "series": per_actuator(table.leg_lengths(model), 1e3)})
     plots += [
