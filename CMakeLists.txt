@@ -36,7 +36,8 @@ add_library(seapkm STATIC
   cpp/src/ups_inverse_kinematics.cpp
   cpp/src/limb_inverse_kinematics.cpp
   cpp/src/actuator_forces.cpp
-  cpp/src/sea_feedforward.cpp)
+  cpp/src/sea_feedforward.cpp
+  cpp/src/text_format.cpp)
 add_library(seapkm::seapkm ALIAS seapkm)
 target_include_directories(seapkm PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>

@@ -36,7 +36,11 @@ void platform_wrench(const PkmModel& model, PkmData& data) noexcept {
                ad_dual_apply(data.d2V_p, MV);
 }
 
-PkmStatus actuator_forces(const PkmModel& model, PkmData& data, const PkmOptions& options) noexcept {
+namespace {
+
+// Order 2: u, du, d2u and the SEA outputs; order 0: u only (kinematics to accelerations).
+template <int Order>
+PkmStatus actuator_forces_impl(const PkmModel& model, PkmData& data, const PkmOptions& options) noexcept {
   data.status = PkmStatus::ok;
   data.failed_limb = data.failed_joint = -1;
   data.failed_value = 0.0;
@@ -60,29 +64,32 @@ PkmStatus actuator_forces(const PkmModel& model, PkmData& data, const PkmOptions
     // limb inverse dynamics and its derivatives (the platform is a separate body: no tip wrench)
     const ChainModel& chain = model.limbs[l];
     ChainData& cd = data.limb[l];
-    twist_derivatives(chain, cd, data.dq.col(l), data.d2q.col(l), data.d3q.col(l), data.d4q.col(l), 3, true);
-    inverse_dynamics_backward(chain, cd, data.dq.col(l), data.d2q.col(l), TipWrench(), 2);
+    twist_derivatives(chain, cd, data.dq.col(l), data.d2q.col(l), data.d3q.col(l), data.d4q.col(l), Order + 1, true);
+    inverse_dynamics_backward(chain, cd, data.dq.col(l), data.d2q.col(l), TipWrench(), Order);
 
     // w = J^-T Q and a = J^-T e_a with their derivatives, one LU for all
     const auto luT = data.limb_lu[l].transpose();
-    const Matrix6 dJT = cd.dJ.transpose();
-    const Matrix6 d2JT = cd.d2J.transpose();
-    const Vector6 Q = cd.Q, dQ = cd.dQ, d2Q = cd.d2Q;
+    const Vector6 Q = cd.Q;
     const Vector6 w = luT.solve(Q);
-    const Vector6 dw = luT.solve(dQ - dJT * w);
-    const Vector6 d2w = luT.solve(d2Q - 2.0 * dJT * dw - d2JT * w);
     const Vector6 e_a = Vector6::Unit(model.actuated[l]);
     const Vector6 a = luT.solve(e_a);
-    Vector6 da = luT.solve(dJT * a);
-    da = -da;
-    Vector6 d2a = luT.solve(2.0 * dJT * da + d2JT * a);
-    d2a = -d2a;
     data.A.col(l) = a;
-    data.dA.col(l) = da;
-    data.d2A.col(l) = d2a;
     data.b += w;
-    data.db += dw;
-    data.d2b += d2w;
+    if (Order >= 2) {
+      const Matrix6 dJT = cd.dJ.transpose();
+      const Matrix6 d2JT = cd.d2J.transpose();
+      const Vector6 dQ = cd.dQ, d2Q = cd.d2Q;
+      const Vector6 dw = luT.solve(dQ - dJT * w);
+      const Vector6 d2w = luT.solve(d2Q - 2.0 * dJT * dw - d2JT * w);
+      Vector6 da = luT.solve(dJT * a);
+      da = -da;
+      Vector6 d2a = luT.solve(2.0 * dJT * da + d2JT * a);
+      d2a = -d2a;
+      data.dA.col(l) = da;
+      data.d2A.col(l) = d2a;
+      data.db += dw;
+      data.d2b += d2w;
+    }
 
     const int k = model.actuated[l];
     data.theta[l] = data.q(k, l);
@@ -98,11 +105,23 @@ PkmStatus actuator_forces(const PkmModel& model, PkmData& data, const PkmOptions
     return data.status;
   }
   data.u = data.A_lu.solve(data.b);
-  data.du = data.A_lu.solve(data.db - data.dA * data.u);
-  data.d2u = data.A_lu.solve(data.d2b - 2.0 * data.dA * data.du - data.d2A * data.u);
-  sea_feedforward(model, data);
+  if (Order >= 2) {
+    data.du = data.A_lu.solve(data.db - data.dA * data.u);
+    data.d2u = data.A_lu.solve(data.d2b - 2.0 * data.dA * data.du - data.d2A * data.u);
+    sea_feedforward(model, data);
+  }
   data.warm = true;
   return PkmStatus::ok;
+}
+
+}  // namespace
+
+PkmStatus actuator_forces(const PkmModel& model, PkmData& data, const PkmOptions& options) noexcept {
+  return actuator_forces_impl<2>(model, data, options);
+}
+
+PkmStatus actuator_forces_u(const PkmModel& model, PkmData& data, const PkmOptions& options) noexcept {
+  return actuator_forces_impl<0>(model, data, options);
 }
 
 PkmStatus solve_task_sample(const PkmModel& model, PkmData& data, const TaskDerivatives& x,
@@ -124,6 +143,20 @@ PkmStatus solve_pose_sample(const PkmModel& model, PkmData& data, const Pose& C_
   data.d2V_p = d2V_p;
   data.d3V_p = d3V_p;
   return actuator_forces(model, data, options);
+}
+
+}  // namespace seapkm
+
+namespace seapkm {
+
+PkmStatus solve_task_sample_u(const PkmModel& model, PkmData& data, const TaskDerivatives& x,
+                              const PkmOptions& options) noexcept {
+  if (!x.allFinite()) {
+    data.status = PkmStatus::non_finite_input;
+    return data.status;
+  }
+  platform_motion(model, data, x);
+  return actuator_forces_u(model, data, options);
 }
 
 }  // namespace seapkm

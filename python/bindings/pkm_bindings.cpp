@@ -5,7 +5,7 @@
 #include <nanobind/stl/vector.h>
 
 #include <cstdio>
-#include <map>
+#include <cstring>
 #include <memory>
 #include <string>
 
@@ -59,50 +59,79 @@ std::string describe_failure(const PkmModel& model, const PkmData& d) {
   return s;
 }
 
-// per-sample output arrays, (N, L) unless noted
+// A new numpy float64 array owning uninitialised memory (every element is written by the caller).
+OutArray new_array_uninit(std::initializer_list<size_t> shape) {
+  size_t size = 1;
+  for (size_t n : shape) size *= n;
+  double* buf = new double[size == 0 ? 1 : size];
+  nb::capsule owner(buf, [](void* p) noexcept { delete[] static_cast<double*>(p); });
+  return OutArray(buf, shape.size(), shape.begin(), owner);
+}
+
+// per-sample output arrays, (N, L) unless noted: allocated once per batch, then each sample is
+// written straight into them through raw pointers (no per-sample lookups or allocations)
 struct BatchOutput {
-  explicit BatchOutput(size_t N) {
-    for (const char* name : {"u", "du", "d2u", "theta", "dtheta", "d2theta", "qm", "dqm", "d2qm", "tau",
-                             "deflection", "limb_condition"})
-      vec[name] = new_array({N, 6});
-    actuation_condition = new_array({N});
-    for (const char* name : {"q", "dq", "d2q", "d3q", "d4q"}) joint[name] = new_array({N, 6, 6});
-    platform_pose = new_array({N, 4, 4});
-    platform_twist = new_array({N, 4, 6});
+  // (N, L) arrays, in the key order of the returned dict
+  enum Vec { d2qm, d2theta, d2u, deflection, dqm, dtheta, du, limb_condition, qm, tau, theta, u, kVec };
+  static constexpr const char* kVecNames[kVec] = {"d2qm", "d2theta", "d2u", "deflection", "dqm", "dtheta",
+                                                  "du", "limb_condition", "qm", "tau", "theta", "u"};
+  // (N, L, 6) arrays
+  enum Joint { d2q, d3q, d4q, dq, q, kJoint };
+  static constexpr const char* kJointNames[kJoint] = {"d2q", "d3q", "d4q", "dq", "q"};
+
+  explicit BatchOutput(size_t N) : N(N) {
+    for (int k = 0; k < kVec; ++k) {
+      vec[k] = new_array_uninit({N, 6});
+      vec_ptr[k] = vec[k].data();
+    }
+    for (int k = 0; k < kJoint; ++k) {
+      joint[k] = new_array_uninit({N, 6, 6});
+      joint_ptr[k] = joint[k].data();
+    }
+    actuation_condition = new_array_uninit({N});
+    platform_pose = new_array_uninit({N, 4, 4});
+    platform_twist = new_array_uninit({N, 4, 6});
+    actuation_condition_ptr = actuation_condition.data();
+    platform_pose_ptr = platform_pose.data();
+    platform_twist_ptr = platform_twist.data();
   }
-  void write(size_t i, const PkmData& d) {
-    auto put = [&](const char* name, const Vector6& v) { Eigen::Map<Vector6>(vec[name].data() + 6 * i) = v; };
-    put("u", d.u);
-    put("du", d.du);
-    put("d2u", d.d2u);
-    put("theta", d.theta);
-    put("dtheta", d.dtheta);
-    put("d2theta", d.d2theta);
-    put("qm", d.qm);
-    put("dqm", d.dqm);
-    put("d2qm", d.d2qm);
-    put("tau", d.tau);
-    put("deflection", d.deflection);
-    put("limb_condition", d.limb_condition);
-    actuation_condition.data()[i] = d.actuation_condition;
-    // (limb, joint) layout: the row-major (6, 6) block is the transpose of the column-per-limb matrix
-    using RowMat6 = Eigen::Matrix<double, 6, 6, Eigen::RowMajor>;
-    Eigen::Map<RowMat6>(joint["q"].data() + 36 * i) = d.q.transpose();
-    Eigen::Map<RowMat6>(joint["dq"].data() + 36 * i) = d.dq.transpose();
-    Eigen::Map<RowMat6>(joint["d2q"].data() + 36 * i) = d.d2q.transpose();
-    Eigen::Map<RowMat6>(joint["d3q"].data() + 36 * i) = d.d3q.transpose();
-    Eigen::Map<RowMat6>(joint["d4q"].data() + 36 * i) = d.d4q.transpose();
-    Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(platform_pose.data() + 16 * i) = d.C_p.matrix();
-    double* tw = platform_twist.data() + 24 * i;
-    Eigen::Map<Vector6>(tw + 0) = d.V_p;
-    Eigen::Map<Vector6>(tw + 6) = d.dV_p;
-    Eigen::Map<Vector6>(tw + 12) = d.d2V_p;
-    Eigen::Map<Vector6>(tw + 18) = d.d3V_p;
+
+  void write(size_t i, const PkmData& d) noexcept {
+    const Vector6* v[kVec] = {&d.d2qm, &d.d2theta, &d.d2u,  &d.deflection,     &d.dqm, &d.dtheta,
+                              &d.du,   &d.limb_condition, &d.qm, &d.tau, &d.theta, &d.u};
+    for (int k = 0; k < kVec; ++k) std::memcpy(vec_ptr[k] + 6 * i, v[k]->data(), 6 * sizeof(double));
+    actuation_condition_ptr[i] = d.actuation_condition;
+    // (limb, joint) layout: the row-major (6, 6) block is the column-major column-per-limb matrix
+    // read as is, so a plain copy
+    const Matrix6* j[kJoint] = {&d.d2q, &d.d3q, &d.d4q, &d.dq, &d.q};
+    for (int k = 0; k < kJoint; ++k) std::memcpy(joint_ptr[k] + 36 * i, j[k]->data(), 36 * sizeof(double));
+    Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>> T(platform_pose_ptr + 16 * i);
+    T.topLeftCorner<3, 3>() = d.C_p.R;
+    T.topRightCorner<3, 1>() = d.C_p.r;
+    T.row(3) << 0.0, 0.0, 0.0, 1.0;
+    double* tw = platform_twist_ptr + 24 * i;
+    std::memcpy(tw + 0, d.V_p.data(), 6 * sizeof(double));
+    std::memcpy(tw + 6, d.dV_p.data(), 6 * sizeof(double));
+    std::memcpy(tw + 12, d.d2V_p.data(), 6 * sizeof(double));
+    std::memcpy(tw + 18, d.d3V_p.data(), 6 * sizeof(double));
   }
+
+  // zero the samples from `first` on (not solved: the batch stopped at a failure)
+  void zero_from(size_t first) noexcept {
+    if (first >= N) return;
+    const size_t n = N - first;
+    for (int k = 0; k < kVec; ++k) std::memset(vec_ptr[k] + 6 * first, 0, 6 * n * sizeof(double));
+    for (int k = 0; k < kJoint; ++k) std::memset(joint_ptr[k] + 36 * first, 0, 36 * n * sizeof(double));
+    std::memset(actuation_condition_ptr + first, 0, n * sizeof(double));
+    std::memset(platform_pose_ptr + 16 * first, 0, 16 * n * sizeof(double));
+    std::memset(platform_twist_ptr + 24 * first, 0, 24 * n * sizeof(double));
+  }
+
   nb::dict to_dict(long failed_index, const std::string& message) {
+    if (failed_index >= 0) zero_from(size_t(failed_index));
     nb::dict out;
-    for (auto& [k, v] : vec) out[k.c_str()] = v;
-    for (auto& [k, v] : joint) out[k.c_str()] = v;
+    for (int k = 0; k < kVec; ++k) out[kVecNames[k]] = vec[k];
+    for (int k = 0; k < kJoint; ++k) out[kJointNames[k]] = joint[k];
     out["actuation_condition"] = actuation_condition;
     out["platform_pose"] = platform_pose;
     out["platform_twist"] = platform_twist;
@@ -110,8 +139,15 @@ struct BatchOutput {
     out["message"] = message;
     return out;
   }
-  std::map<std::string, OutArray> vec, joint;
+
+  size_t N;
+  OutArray vec[kVec], joint[kJoint];
+  double* vec_ptr[kVec];
+  double* joint_ptr[kJoint];
   OutArray actuation_condition, platform_pose, platform_twist;
+  double* actuation_condition_ptr;
+  double* platform_pose_ptr;
+  double* platform_twist_ptr;
 };
 
 }  // namespace
@@ -186,9 +222,8 @@ void bind_pkm(nb::module_& m) {
           nb::gil_scoped_release release;
           for (size_t i = 0; i < N; ++i) {
             // input row-major (5, 6): order k, coordinate j -> column k
-            const double* p = x.data() + 30 * i;
-            for (int k = 0; k < 5; ++k)
-              for (int j = 0; j < 6; ++j) xd(j, k) = p[6 * k + j];
+            // (the column-major 6 x 5 matrix has the same memory layout: a plain copy)
+            std::memcpy(xd.data(), x.data() + 30 * i, 30 * sizeof(double));
             if (solve_task_sample(s.model, s.data, xd, s.options) != PkmStatus::ok) {
               failed = long(i);
               message = describe_failure(s.model, s.data);

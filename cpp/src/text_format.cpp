@@ -1,0 +1,154 @@
+#include "seapkm/io/text_format.hpp"
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace seapkm {
+
+namespace {
+
+// Token reader with '#' comments and error messages that name the file and the token number.
+class Tokens {
+ public:
+  explicit Tokens(const std::string& path) : path_(path), in_(path) {
+    if (!in_) throw std::runtime_error(path + ": cannot open");
+  }
+
+  std::string word(const char* what) {
+    std::string s;
+    while (in_ >> s) {
+      if (s[0] != '#') {
+        ++count_;
+        return s;
+      }
+      std::string rest;
+      std::getline(in_, rest);
+    }
+    fail(std::string("unexpected end of file, expected ") + what);
+  }
+
+  void expect(const char* keyword) {
+    const std::string s = word(keyword);
+    if (s != keyword) fail(std::string("expected '") + keyword + "', got '" + s + "'");
+  }
+
+  double number(const char* what) {
+    const std::string s = word(what);
+    char* end = nullptr;
+    const double v = std::strtod(s.c_str(), &end);
+    if (end == s.c_str() || *end != '\0') fail(std::string("expected a number (") + what + "), got '" + s + "'");
+    return v;
+  }
+
+  int integer(const char* what) {
+    const double v = number(what);
+    if (v != static_cast<int>(v)) fail(std::string(what) + " must be an integer");
+    return static_cast<int>(v);
+  }
+
+  Vector3 vec3(const char* what) {
+    Vector3 v;
+    for (int i = 0; i < 3; ++i) v[i] = number(what);
+    return v;
+  }
+
+  Matrix3 mat3(const char* what) {
+    Matrix3 M;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) M(i, j) = number(what);
+    return M;
+  }
+
+  [[noreturn]] void fail(const std::string& what) const {
+    std::ostringstream s;
+    s << path_ << ": token " << count_ << ": " << what;
+    throw std::runtime_error(s.str());
+  }
+
+ private:
+  std::string path_;
+  std::ifstream in_;
+  long count_ = 0;
+};
+
+}  // namespace
+
+PkmSpec read_model_text(const std::string& path) {
+  Tokens in(path);
+  PkmSpec spec;
+  in.expect("seapkm_model");
+  if (in.integer("format version") != 1) in.fail("unsupported format version");
+  in.expect("gravity");
+  spec.gravity = in.vec3("gravity");
+  in.expect("platform_home");
+  const Matrix3 R = in.mat3("platform_home rotation");
+  const Vector3 r = in.vec3("platform_home position");
+  spec.platform.home = Pose(R, r);
+  in.expect("platform_body");
+  spec.platform.mass = in.number("platform mass");
+  spec.platform.com = in.vec3("platform com");
+  spec.platform.inertia = in.mat3("platform inertia");
+  in.expect("limbs");
+  const int L = in.integer("number of limbs");
+  if (L < 1 || L > 64) in.fail("implausible number of limbs");
+  spec.limbs.resize(L);
+  for (LimbSpec& limb : spec.limbs) {
+    in.expect("limb");
+    limb.name = in.word("limb name");
+    limb.actuated = in.integer("actuated joint index");
+    const int n = in.integer("number of joints");
+    if (n < 1 || n > 64) in.fail("implausible number of joints");
+    if (in.integer("attach flag") != 0) limb.attach = in.vec3("attach point");
+    limb.joints.resize(n);
+    for (JointSpec& j : limb.joints) {
+      in.expect("joint");
+      const std::string type = in.word("joint type");
+      if (type == "revolute")
+        j.type = JointType::revolute;
+      else if (type == "prismatic")
+        j.type = JointType::prismatic;
+      else
+        in.fail("joint type must be revolute or prismatic, got '" + type + "'");
+      j.axis = in.vec3("joint axis");
+      j.point = in.vec3("joint point");
+      j.lower = in.number("joint lower limit");
+      j.upper = in.number("joint upper limit");
+    }
+    limb.bodies.resize(n);
+    for (BodySpec& b : limb.bodies) {
+      in.expect("body");
+      b.mass = in.number("body mass");
+      b.com = in.vec3("body com");
+      b.inertia = in.mat3("body inertia");
+    }
+  }
+  spec.actuators.resize(L);
+  for (ActuatorSpec& a : spec.actuators) {
+    in.expect("actuator");
+    a.stiffness = in.number("stiffness");
+    a.motor_inertia = in.number("motor inertia");
+    a.motor_damping = in.number("motor damping");
+  }
+  return spec;
+}
+
+TaskSamples read_task_samples_text(const std::string& path) {
+  Tokens in(path);
+  in.expect("seapkm_task_samples");
+  if (in.integer("format version") != 1) in.fail("unsupported format version");
+  const int N = in.integer("number of samples");
+  if (N < 0) in.fail("negative number of samples");
+  TaskSamples s;
+  s.t.resize(N);
+  s.x.resize(N);
+  for (int i = 0; i < N; ++i) {
+    s.t[i] = in.number("time");
+    for (int k = 0; k < 5; ++k)
+      for (int j = 0; j < 6; ++j) s.x[i](j, k) = in.number("task coordinate");
+  }
+  return s;
+}
+
+}  // namespace seapkm
