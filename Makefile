@@ -30,7 +30,9 @@ cpp: $(VENV)/.deps
 test-cpp: cpp
 	cd $(CPP_BUILD) && ctest --output-on-failure -j$(JOBS)
 
+# the report test opens report.html in Debian's chromium (installed here when missing)
 test-python: install
+	sh tests/browser/install_browser.sh
 	$(PY) -m pytest -q
 
 test: test-cpp test-python

@@ -61,3 +61,12 @@ def as_number(value, where: str, positive: bool = False, nonnegative: bool = Fal
     if nonnegative and not x >= 0:
         fail(where, f"must be non-negative, got {x}")
     return x
+
+
+def yaml_error_line(e) -> str:
+    """PyYAML's multi-line message as one line with the position."""
+    mark = getattr(e, "problem_mark", None)
+    problem = getattr(e, "problem", None) or str(e).splitlines()[0]
+    if mark is not None:
+        return f"malformed YAML at line {mark.line + 1}, column {mark.column + 1}: {problem}"
+    return f"malformed YAML: {problem}"

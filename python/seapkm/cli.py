@@ -99,6 +99,7 @@ def cmd_solve(args) -> int:
     path = os.path.join(out, "results.csv")
     try:
         results.to_csv(path)
+        model.save(os.path.join(out, "model.yaml"))  # so that `seapkm report DIR` needs nothing else
     except OSError as e:
         raise UserError(f"{path}: cannot write ({e.strerror})", EXIT_OUTPUT) from None
     print(f"wrote {path}: {len(results.t)} samples, {results.seconds_per_sample * 1e6:.1f} us per sample")
@@ -200,6 +201,9 @@ def cmd_simulate(args) -> int:
         raise UserError(f"{path}: cannot write ({e.strerror})", EXIT_OUTPUT) from None
     print(f"wrote {path}: {len(sim.t)} samples over {sim.t[-1] - sim.t[0]:.6g} s, controller {sim.controller}, "
           f"plant masses x{args.mass_scale:g}; {sim.seconds:.1f} s, {sim.nfev} evaluations")
+    if "lost_at" in sim.info:
+        print(f"  tracking lost at t = {sim.info['lost_at']:.6g} s (position error above 0.05 m or orientation "
+              f"error above 0.5 rad): the run stopped there")
     print(f"  max position error     {sim.max_pos_err:12.5g} m")
     print(f"  max orientation error  {sim.max_rot_err:12.5g} rad")
     print(f"  final position error   {sim.pos_err[-1]:12.5g} m")

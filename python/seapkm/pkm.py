@@ -13,7 +13,7 @@ import numpy as np
 import yaml
 
 from seapkm import _core
-from seapkm._validate import as_matrix3, as_number, as_vector, fail
+from seapkm._validate import yaml_error_line, as_matrix3, as_number, as_vector, fail
 from seapkm.chain import body_spec, joint_spec
 
 __all__ = ["Pkm", "load_model", "model_from_dict", "rpy_matrix", "ModelError"]
@@ -244,7 +244,7 @@ def load_model(path: str) -> Pkm:
     try:
         spec = yaml.safe_load(text)
     except yaml.YAMLError as e:
-        raise ModelError(f"{path}: malformed YAML: {e}") from None
+        raise ModelError(f"{path}: {yaml_error_line(e)}") from None
     if not isinstance(spec, dict):
         raise ModelError(f"{path}: expected a mapping at the top level")
     try:

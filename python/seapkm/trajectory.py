@@ -13,7 +13,7 @@ import os
 import numpy as np
 import yaml
 
-from seapkm._validate import as_number, as_vector, fail
+from seapkm._validate import yaml_error_line, as_number, as_vector, fail
 
 __all__ = ["Trajectory", "Sinusoid", "PointToPoint", "load_trajectory", "trajectory_from_dict", "TrajectoryError"]
 
@@ -172,7 +172,7 @@ def load_trajectory(path: str) -> Trajectory:
     except OSError as e:
         raise TrajectoryError(f"{path}: cannot read trajectory file ({e.strerror})") from None
     except yaml.YAMLError as e:
-        raise TrajectoryError(f"{path}: malformed YAML: {e}") from None
+        raise TrajectoryError(f"{path}: {yaml_error_line(e)}") from None
     try:
         return trajectory_from_dict(d, os.path.dirname(os.path.abspath(path)))
     except TrajectoryError as e:

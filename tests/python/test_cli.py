@@ -82,8 +82,6 @@ def test_malformed_yaml_exits_2_naming_the_file(tmp_path, capsys):
     assert "Traceback" not in err
 
 
-@pytest.mark.xfail(strict=True, reason="load_model/load_trajectory embed PyYAML's multi-line message "
-                   "(pkm.py, trajectory.py: 'malformed YAML: {e}'); remove this mark when it is one line")
 @pytest.mark.parametrize("which", ["model", "trajectory"])
 def test_malformed_yaml_is_one_line(tmp_path, capsys, which):
     bad = _write(tmp_path / "bad.yaml", "seapkm: 1\nlimbs: [\n  - {name: a\n")
@@ -197,9 +195,18 @@ def test_report_without_results_is_one_line(tmp_path, capsys):
     _one_line_error(err, "report")
 
 
+def test_solve_keeps_the_model_so_report_needs_no_model_flag(tmp_path, capsys):
+    traj = _write(tmp_path / "t.yaml", SHORT_TRAJ)
+    assert _run(capsys, "solve", TORSO_MODEL, traj, "--out", tmp_path / "out")[0] == EXIT_OK
+    assert (tmp_path / "out" / "model.yaml").is_file()
+    assert _run(capsys, "report", tmp_path / "out")[0] == EXIT_OK
+    assert (tmp_path / "out" / "report.html").stat().st_size > 0
+
+
 def test_report_needs_the_model_when_the_folder_has_none(tmp_path, capsys):
     traj = _write(tmp_path / "t.yaml", SHORT_TRAJ)
     assert _run(capsys, "solve", TORSO_MODEL, traj, "--out", tmp_path / "out")[0] == EXIT_OK
+    (tmp_path / "out" / "model.yaml").unlink()
     code, _, err = _run(capsys, "report", tmp_path / "out")
     assert code == EXIT_INPUT
     assert "--model" in _one_line_error(err, "report")
