@@ -237,13 +237,17 @@ class Simulation:
 def simulate(model: Pkm, trajectory: Trajectory, controller="sea-feedforward", *, plant_model: Pkm | None = None,
              duration: float | None = None, t0: float = 0.0, offset=None, y0=None, rtol: float = 1e-8,
              atol: float = 1e-10, method: str = "DOP853", rate: float | None = None, max_step: float = np.inf,
-             gains: dict | None = None, options=None) -> Simulation:
+             gains: dict | None = None, options=None, stop_error: tuple[float, float] | None = (0.05, 0.5)
+             ) -> Simulation:
     """Simulate the SEA-PKM plant (plant_model, default: model) under a controller designed on model.
 
     controller: a name of seapkm.controllers.CONTROLLERS or a Controller; gains: keyword arguments
     of its constructor. duration: simulated time from t0 (default: to the trajectory's end). rate:
     output samples per second (default: the trajectory's rate). offset: initial task-coordinate
-    offset (see initial_state); y0: an explicit initial state instead.
+    offset (see initial_state); y0: an explicit initial state instead. stop_error: (m, rad) position
+    and orientation errors at which tracking counts as lost and the run stops (the open-loop
+    feed-forward laws are unstable, so long runs diverge); info["lost_at"] is then that time.
+    None: never stop.
     """
     import time
 
@@ -271,16 +275,33 @@ def simulate(model: Pkm, trajectory: Trajectory, controller="sea-feedforward", *
         tau, dz = ctrl.output(t, pose, V, qm, dqm, y[N_STATE:])
         return np.concatenate([plant.derivative(y, tau), dz]) if nz else plant.derivative(y, tau)
 
+    events = None
+    if stop_error is not None:
+        pos_stop, rot_stop = float(stop_error[0]), float(stop_error[1])
+
+        def lost(t, y):
+            # > 0 while tracking: the larger of the two errors relative to its threshold, minus 1
+            P = reference.at(t)["platform_pose"]
+            R = quat_to_matrix(y[3:7])
+            return 1.0 - max(np.linalg.norm(y[:3] - P[:3, 3]) / pos_stop, rotation_error(P[:3, :3], R) / rot_stop)
+
+        lost.terminal = True
+        lost.direction = -1
+        events = [lost]
+
     start = time.perf_counter()
     try:
         sol = solve_ivp(rhs, (t0, t0 + T), y0, method=method, t_eval=t_eval, rtol=rtol, atol=atol,
-                        max_step=max_step)
+                        max_step=max_step, events=events)
     except SolveError as e:
         raise SimulationError(f"the plant left the solvable workspace: {e}") from None
     seconds = time.perf_counter() - start
-    if sol.status != 0:
+    if sol.status == -1:
         raise SimulationError(f"integration failed at t = {sol.t[-1]:.6g} s: {sol.message}")
-    return _collect(sol.t, sol.y.T, reference, ctrl, plant, sol.nfev, seconds, options)
+    result = _collect(sol.t, sol.y.T, reference, ctrl, plant, sol.nfev, seconds, options)
+    if sol.status == 1:
+        result.info["lost_at"] = float(sol.t_events[0][0])
+    return result
 
 
 def _collect(t, Y, reference, ctrl, plant, nfev, seconds, options) -> Simulation:

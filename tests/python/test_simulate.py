@@ -154,3 +154,12 @@ def test_passive_system_conserves_energy(model):
     print(f"\npassive energy: drift {drift:.2e} J, energy exchanged {exchanged:.2e} J")
     assert exchanged > 1e-2  # the system really moves (the motors fall freely)
     assert drift < 1e-9 * exchanged
+
+
+def test_open_loop_feedforward_loses_a_mismatched_plant_and_the_run_stops(model, rehab):
+    """The open loop is unstable (docs/simulation.md): with 5% heavier masses the SEA feed-forward
+    loses the platform (measured at 0.67 s) and the run stops at the 0.05 m / 0.5 rad threshold."""
+    s = simulate(model, rehab, "sea-feedforward", plant_model=scaled_model(model, 1.05), duration=2.0, rate=50)
+    assert "lost_at" in s.info and s.info["lost_at"] < 2.0
+    assert s.t[-1] <= s.info["lost_at"]
+    assert s.pos_err[-1] > 0.01 and s.max_pos_err <= 0.05 + 1e-9
