@@ -30,7 +30,7 @@ from seapkm.task_dynamics import TaskDynamics, rotation_error, simulation_option
 from seapkm.trajectory import TASK_NAMES, Trajectory
 
 __all__ = ["SeaPkmPlant", "Simulation", "SimulationError", "simulate", "scaled_model", "initial_state",
-           "quat_to_matrix", "matrix_to_quat", "passive"]
+           "quat_to_matrix", "matrix_to_quat", "passive", "plot_tracking"]
 
 N_STATE = 25
 
@@ -325,3 +325,29 @@ def _collect(t, Y, reference, ctrl, plant, nfev, seconds, options) -> Simulation
     return Simulation(t=t, y=Y[:, :N_STATE], pose=poses, twist=Y[:, 7:13], qm=Y[:, 13:19], dqm=Y[:, 19:25], tau=tau, u=u, x=x,
                       ref_pose=ref["platform_pose"], pos_err=pos_err, rot_err=rot_err, controller=ctrl.describe(),
                       nfev=nfev, seconds=seconds, info={"controller_state": Y[:, N_STATE:]})
+
+
+def plot_tracking(sims: dict, path: str, title: str = "") -> None:
+    """Error plots comparing runs (e.g. one per controller): position and orientation error over
+    time on log axes, one line per entry of sims (label -> Simulation); written to path (PNG)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    for label, sim in sims.items():
+        floor = 1e-16
+        axes[0].semilogy(sim.t, np.maximum(sim.pos_err, floor), label=label)
+        axes[1].semilogy(sim.t, np.maximum(sim.rot_err, floor), label=label)
+    axes[0].set_ylabel("position error (m)")
+    axes[1].set_ylabel("orientation error (rad)")
+    axes[1].set_xlabel("t (s)")
+    axes[0].legend(fontsize=8)
+    for ax in axes:
+        ax.grid(True, which="both", alpha=0.3)
+    if title:
+        axes[0].set_title(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

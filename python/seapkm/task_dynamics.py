@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from seapkm.pkm import Pkm
-from seapkm.solve import Solver, SolverOptions
+from seapkm.solve import SolveError, Solver, SolverOptions
 
 __all__ = [
     "TaskDynamics",
@@ -122,6 +122,11 @@ def spatial_inertia(mass, com, inertia_com) -> np.ndarray:
 _AXES = np.eye(3)
 
 
+def _cross(a, b) -> np.ndarray:
+    # np.cross is slow for single 3-vectors
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
 def _rot(k, q):
     c, s = np.cos(q), np.sin(q)
     if k == 0:
@@ -144,9 +149,9 @@ def euler_body_rates(th, dth, d2th, d3th):
         Rt = _rot(k, th[k]).T
         X = _AXES[k]
         w = Rt @ w + X * dth[k]
-        dw = Rt @ dw + X * d2th[k] - dth[k] * np.cross(X, w)
+        dw = Rt @ dw + X * d2th[k] - dth[k] * _cross(X, w)
         d2w = (Rt @ d2w + X * d3th[k]
-               - np.cross(X, d2th[k] * w + 2.0 * dth[k] * dw + dth[k] ** 2 * np.cross(X, w)))
+               - _cross(X, d2th[k] * w + 2.0 * dth[k] * dw + dth[k] ** 2 * _cross(X, w)))
     return w, dw, d2w
 
 
@@ -175,8 +180,8 @@ def task_from_platform(model: Pkm, pose, V, dV, d2V) -> np.ndarray:
     _, _, f2 = euler_body_rates(th, dth, d2th, zero)
     d3th = np.linalg.solve(E, d2w - f2)
     # position: d/dt (R y) = R (dy + omega x y)
-    w2 = dv + np.cross(w, v)
-    w3 = d2v + np.cross(dw, v) + np.cross(w, dv) + np.cross(w, w2)
+    w2 = dv + _cross(w, v)
+    w3 = d2v + _cross(dw, v) + _cross(w, dv) + _cross(w, w2)
     out = np.empty((4, 6))
     out[0, :3] = r - H[:3, 3]
     out[1, :3] = R @ v
@@ -235,12 +240,20 @@ class TaskDynamics:
         self._one_twist = np.zeros((1, 4, 6))
         self._potential_data = None
 
+    def _solve(self, poses, twists) -> dict:
+        # the C++ batch call without the Python-side input checks (inputs built here, finite
+        # unless the integrator diverged, which the solver reports as a failed sample)
+        out = self.solver._solver.solve_pose_batch(poses, twists)
+        if out["failed_index"] >= 0:
+            raise SolveError(f"platform pose {np.round(poses[0], 6).tolist()}: {out['message']}")
+        return out
+
     def terms(self, pose, V) -> TaskTerms:
         """M_t, bias, gravity wrench, A, U, u0, theta, dtheta at the platform pose and body twist."""
         self._poses[:] = pose
         self._twists[:7, 0] = V
         # sample 7: V = 0, dV = 0 -> gravity only (its twist rows stay zero)
-        out = self.solver.solve_pose_batch(self._poses, self._twists)
+        out = self._solve(self._poses, self._twists)
         A = np.array(self.solver._solver.actuator_matrix()[0])
         u = out["u"]
         U = (u[1:7] - u[0]).T
@@ -259,7 +272,7 @@ class TaskDynamics:
             self._one_twist[0, 2] = d2V
         if d3V is not None:
             self._one_twist[0, 3] = d3V
-        out = self.solver.solve_pose_batch(self._one_pose, self._one_twist)
+        out = self._solve(self._one_pose, self._one_twist)
         return {k: (v[0] if isinstance(v, np.ndarray) else v) for k, v in out.items()}
 
     def second_twist_derivative(self, terms: TaskTerms, pose, V, dV, du) -> np.ndarray:

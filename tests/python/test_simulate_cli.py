@@ -64,3 +64,15 @@ def test_export_mjcf_writes_a_model_mujoco_compiles(tmp_path, capsys):
         # 6 legs x (U, P) = 18 joints + free platform (6) [+ 6 motor joints with --sea]
         assert m.nv == nu_dofs and m.nu == 6
     assert "wrote" in capsys.readouterr().out
+
+
+def test_plot_tracking_writes_a_png_comparing_controllers(tmp_path):
+    from seapkm import load_model, load_trajectory
+    from seapkm.simulate import plot_tracking, simulate
+
+    model, traj = load_model(MODEL), load_trajectory(REHAB)
+    sims = {name: simulate(model, traj, name, duration=0.05, rate=200) for name in ("sea-feedforward", "rigid-feedforward")}
+    path = tmp_path / "errors.png"
+    plot_tracking(sims, str(path), title="torso")
+    with open(path, "rb") as f:
+        assert f.read(8) == b"\x89PNG\r\n\x1a\n"
