@@ -220,7 +220,19 @@ def _asset(name: str) -> str:
         return f.read()
 
 
-def render_html(data: dict) -> str:
+def figure_section(title: str, png_path: str, caption: str = "") -> str:
+    """An extra report card with a PNG embedded as a data URL (the report stays one offline file)."""
+    import base64
+    import html as html_lib
+
+    with open(png_path, "rb") as f:
+        encoded = base64.b64encode(f.read()).decode("ascii")
+    return (f'<section class="card"><div class="card-head"><h2>{html_lib.escape(title)}</h2></div>'
+            f'<img alt="{html_lib.escape(title)}" style="max-width:100%" src="data:image/png;base64,{encoded}">'
+            f'<p class="hint">{html_lib.escape(caption)}</p></section>')
+
+
+def render_html(data: dict, extra_sections: str = "") -> str:
     """report.html as one string: template with the style, the script and the data embedded."""
     payload = json.dumps(data, separators=(",", ":"), allow_nan=False)
     # a "</" inside a <script> element would end it early
@@ -229,17 +241,24 @@ def render_html(data: dict) -> str:
     title = data["title"].replace("&", "&amp;").replace("<", "&lt;")
     return (html.replace("/*__STYLE__*/", _asset("report.css"))
                 .replace("__TITLE__", title)
+                .replace("<!--__EXTRA_SECTIONS__-->", extra_sections)
                 .replace("/*__DATA__*/", payload)
                 .replace("/*__SCRIPT__*/", _asset("report.js")))
 
 
-def write_report(folder: str, table: ResultsTable, model, png: bool = True, note: str = "") -> list[str]:
-    """Write the PNG plots and report.html into folder; returns the written paths."""
+def write_report(folder: str, table: ResultsTable, model, png: bool = True, note: str = "",
+                 figures=()) -> list[str]:
+    """Write the PNG plots and report.html into folder; returns the written paths.
+
+    figures: extra (title, png_path, caption) cards embedded in the report (e.g. the controller
+    comparison of the demo).
+    """
     from seapkm.plots import write_plots
 
     paths = write_plots(table, model, folder) if png else []
     html_path = os.path.join(folder, "report.html")
-    atomic_write_text(html_path, render_html(_report_data(table, model, note)))
+    extra = "".join(figure_section(*f) for f in figures)
+    atomic_write_text(html_path, render_html(_report_data(table, model, note), extra))
     return paths + [html_path]
 
 

@@ -253,6 +253,10 @@ def test_demo_writes_the_whole_folder_and_prints_it_last(tmp_path, capsys, monke
         assert label in stdout, label
     # the shipped trajectory: 13.4 s at 500 Hz
     assert len((out / "results.csv").read_text().splitlines()) == 1 + 6701
+    # the controller comparison (issue 5): its plot, embedded in the report
+    assert (out / "tracking.png").stat().st_size > 5_000
+    assert "Controllers: tracking error" in (out / "report.html").read_text()
+    assert "sea-feedforward (exact model)" in stdout
 
 
 def test_demo_outside_the_repository_says_where_to_run_it(tmp_path, capsys, monkeypatch):
