@@ -313,6 +313,8 @@ struct GoughStewartOptions {
   double stroke_lower = -kInf, stroke_upper = kInf;  // prismatic limits, m
   double platform_mass = 10.0;
   bool lump_platform_into_limb0 = false;  // platform inertia carried by limb 0's terminal body
+  double prismatic_tilt = 0.0;  // rad: tilt the P axis off the leg (about u1): no longer U-P-S,
+                                // so the solver must use Newton instead of the closed form
 };
 
 struct GoughStewart {
@@ -361,7 +363,8 @@ inline GoughStewart make_gough_stewart(const GoughStewartOptions& opt = GoughSte
     J.resize(6);
     J[0].type = JointType::revolute, J[0].axis = u1, J[0].point = gs.b[i];
     J[1].type = JointType::revolute, J[1].axis = u2, J[1].point = gs.b[i];
-    J[2].type = JointType::prismatic, J[2].axis = d, J[2].point = gs.b[i];
+    J[2].type = JointType::prismatic, J[2].point = gs.b[i];
+    J[2].axis = Eigen::AngleAxisd(opt.prismatic_tilt, u1).toRotationMatrix() * d;
     J[2].lower = opt.stroke_lower, J[2].upper = opt.stroke_upper;
     for (int a = 0; a < 3; ++a) {
       J[3 + a].type = JointType::revolute;

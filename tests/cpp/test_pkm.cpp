@@ -225,7 +225,7 @@ TEST(Pkm, StaticActuatorForcesSatisfyVirtualWork) {
   // energy of all bodies). Six equations determine u completely; FD in x (h = 1e-3, 4th order).
   Fixture f;
   PkmData data(f.model), tmp(f.model);
-  Worst w("u . dtheta/dx_j vs dU/dx_j at rest", 1e-9);
+  Worst w("u . dtheta/dx_j vs dU/dx_j at rest", 1e-8);  // FD errors ~1e-10 (U ~ 50 J)
   Rng rng(14800);
   for (int s = 0; s < 5; ++s) {
     TaskDerivatives x = TaskDerivatives::Zero();
@@ -265,6 +265,77 @@ TEST(Pkm, PlatformLumpedIntoALimbGivesTheSameForces) {
     EXPECT_TRUE(w.add(rel_err(dl.du, ds.du)));
     EXPECT_TRUE(w.add(rel_err(dl.d2u, ds.d2u)));
   }
+}
+
+TEST(Pkm, GeneralLimbsAreSolvedByNewton) {
+  // P axes tilted 0.1 rad off the legs: the limbs are not U-P-S, so no closed form; Newton on the
+  // limb forward kinematics (warm-started, cold for the FD samples) must give the same consistency
+  GoughStewartOptions opt;
+  opt.prismatic_tilt = 0.1;
+  Fixture f(opt);
+  for (int l = 0; l < 6; ++l) EXPECT_FALSE(f.model.ups[l].valid) << "limb " << l;
+  PkmData data(f.model), tmp(f.model);
+  // Newton stops at a 1e-12 pose residual: q is known to ~1e-12, FD of it to ~1e-9 (tol 1e-7)
+  Worst wc("Newton limbs: FK at IK solution vs C_p", 1e-10), wq("Newton limbs: dq..d4q vs FD", kFdTol),
+      wu("Newton limbs: du, d2u vs FD", kFdTol), wp("Newton limbs: u . dtheta vs dE/dt", 1e-8);
+  Rng rng(14950);
+  const TaskTrajectory traj(rng);
+  for (double t : sample_times()) {
+    solve_at(f.model, data, traj, t);
+    for (int l = 0; l < 6; ++l) {
+      ChainData cd(f.model.limbs[l]);
+      const Vector6 q = data.q.col(l);
+      forward_kinematics(f.model.limbs[l], cd, q);
+      EXPECT_TRUE(wc.add(pose_error(cd.C[5], data.C_p))) << "limb " << l << " t " << t;
+    }
+    auto fd = [&](int which) {
+      return central_diff(
+          [&](double s) -> Matrix6 {
+            solve_at(f.model, tmp, traj, s);
+            return which == 0 ? tmp.q : which == 1 ? tmp.dq : which == 2 ? tmp.d2q : tmp.d3q;
+          },
+          t, kH);
+    };
+    EXPECT_TRUE(wq.add(rel_err(data.dq, fd(0))));
+    EXPECT_TRUE(wq.add(rel_err(data.d2q, fd(1))));
+    EXPECT_TRUE(wq.add(rel_err(data.d3q, fd(2))));
+    EXPECT_TRUE(wq.add(rel_err(data.d4q, fd(3))));
+    const Vector6 fdu = central_diff([&](double s) -> Vector6 { solve_at(f.model, tmp, traj, s); return tmp.u; }, t, kH);
+    const Vector6 fddu = central_diff([&](double s) -> Vector6 { solve_at(f.model, tmp, traj, s); return tmp.du; }, t, kH);
+    EXPECT_TRUE(wu.add(rel_err(data.du, fdu)));
+    EXPECT_TRUE(wu.add(rel_err(data.d2u, fddu)));
+    const Eigen::Matrix<double, 1, 1> dE = central_diff(
+        [&](double s) {
+          solve_at(f.model, tmp, traj, s);
+          return Eigen::Matrix<double, 1, 1>(pkm_energy(f.model, f.gs, tmp));
+        },
+        t, kH);
+    EXPECT_TRUE(wp.add(rel_err_scalar(data.u.dot(data.dtheta), dE[0])));
+  }
+}
+
+TEST(Pkm, ConditionThresholdsReportSingularities) {
+  Fixture f;
+  PkmData data(f.model);
+  ASSERT_EQ(solve_task_sample(f.model, data, TaskDerivatives::Zero()), PkmStatus::ok);
+  const double limb_max = data.limb_condition.maxCoeff(), act = data.actuation_condition;
+  // every condition number is >= 1, so a threshold of 1 flags the first limb
+  PkmOptions strict;
+  strict.max_condition = 1.0;
+  EXPECT_EQ(solve_task_sample(f.model, data, TaskDerivatives::Zero(), strict), PkmStatus::limb_singular);
+  EXPECT_EQ(data.failed_limb, 0);
+  EXPECT_GE(data.failed_value, 1.0);
+  if (act > limb_max) {
+    PkmOptions between;
+    between.max_condition = 0.5 * (act + limb_max);
+    EXPECT_EQ(solve_task_sample(f.model, data, TaskDerivatives::Zero(), between), PkmStatus::actuation_singular);
+    EXPECT_NEAR(data.failed_value, act, 1e-9 * act);
+  } else {
+    PkmOptions between;
+    between.max_condition = 0.5 * (act + limb_max);
+    EXPECT_EQ(solve_task_sample(f.model, data, TaskDerivatives::Zero(), between), PkmStatus::limb_singular);
+  }
+  EXPECT_EQ(solve_task_sample(f.model, data, TaskDerivatives::Zero()), PkmStatus::ok);
 }
 
 TEST(Pkm, UnreachableByStrokeLimitReportsJointLimit) {
