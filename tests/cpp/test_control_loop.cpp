@@ -122,22 +122,26 @@ TEST(ControlLoop, TicksOfEveryCallDoNotAllocate) {
 }
 
 TEST(ControlLoop, FailingTicksDoNotAllocate) {
-  const GoughStewart gs = make_gough_stewart();
+  GoughStewartOptions opt;
+  opt.stroke_lower = -0.05;
+  opt.stroke_upper = 0.05;
+  const GoughStewart gs = make_gough_stewart(opt);
   const PkmModel model = gs.model();
   PkmData data(model);
-  TaskDerivatives far = TaskDerivatives::Zero();
-  far(2, 0) = 5.0;  // 5 m up: out of reach of every leg
+  TaskDerivatives high = TaskDerivatives::Zero();
+  high(2, 0) = 0.2;  // 0.2 m up: every leg beyond its 0.05 m stroke
   TaskDerivatives nan = TaskDerivatives::Zero();
   nan(0, 1) = std::nan("");
+  int limit = 0, non_finite = 0;
   const long before = g_news;
-  int unreachable = 0, non_finite = 0;
   for (int i = 0; i < 1000; ++i) {
-    unreachable += solve_task_sample(model, data, far) == PkmStatus::unreachable;
+    limit += solve_task_sample(model, data, high) == PkmStatus::joint_limit;
     non_finite += solve_task_sample(model, data, nan) == PkmStatus::non_finite_input;
   }
-  EXPECT_EQ(unreachable, 1000);
+  const long news = g_news - before;  // before any EXPECT (a failing one allocates its message)
+  EXPECT_EQ(news, 0);
+  EXPECT_EQ(limit, 1000);
   EXPECT_EQ(non_finite, 1000);
-  EXPECT_EQ(g_news - before, 0);
 }
 
 TEST(ControlLoop, UOnlyCallGivesTheFullCallsU) {
