@@ -64,6 +64,13 @@ endif()
 if(SEAPKM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests/cpp)
+  # the control-loop tests replace the global operator new: their own executable
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_executable(seapkm_control_loop_tests tests/cpp/test_control_loop.cpp)
+  target_compile_definitions(seapkm_control_loop_tests PRIVATE SEAPKM_CONTROL_LOOP_TESTS)
+  target_link_libraries(seapkm_control_loop_tests PRIVATE seapkm GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(seapkm_control_loop_tests DISCOVERY_TIMEOUT 60)
 endif()
 
 if(SEAPKM_BUILD_BENCHMARKS)

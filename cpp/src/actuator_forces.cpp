@@ -58,33 +58,31 @@ PkmStatus actuator_forces_impl(const PkmModel& model, PkmData& data, const PkmOp
     // kinematics: position, then velocity .. snap
     PkmStatus s = limb_position_ik(model, data, l, options);
     if (s != PkmStatus::ok) return s;
-    s = limb_higher_order_ik(model, data, l, options);
+    s = limb_derivative_ik(model, data, l, options, Order >= 2 ? 4 : 2);
     if (s != PkmStatus::ok) return s;
 
-    // limb inverse dynamics and its derivatives (the platform is a separate body: no tip wrench)
+    // limb inverse dynamics and its derivatives (the platform is a separate body: no tip wrench);
+    // the outer massless bodies carry nothing and are skipped
     const ChainModel& chain = model.limbs[l];
     ChainData& cd = data.limb[l];
-    twist_derivatives(chain, cd, data.dq.col(l), data.d2q.col(l), data.d3q.col(l), data.d4q.col(l), Order + 1, true);
-    inverse_dynamics_backward(chain, cd, data.dq.col(l), data.d2q.col(l), TipWrench(), Order);
+    const int n_full = model.limb_dynamic_bodies[l];
+    twist_derivatives_partial(chain, cd, data.dq.col(l), data.d2q.col(l), data.d3q.col(l), data.d4q.col(l),
+                              Order + 1, true, n_full);
+    inverse_dynamics_backward_free_tip(chain, cd, data.dq.col(l), data.d2q.col(l), TipWrench(), Order, n_full);
 
-    // w = J^-T Q and a = J^-T e_a with their derivatives, one LU for all
-    const auto luT = data.limb_lu[l].transpose();
-    const Vector6 Q = cd.Q;
-    const Vector6 w = luT.solve(Q);
-    const Vector6 e_a = Vector6::Unit(model.actuated[l]);
-    const Vector6 a = luT.solve(e_a);
+    // w = J^-T Q and a = J^-T e_a with their derivatives, by the one inverse of J
+    const Eigen::Map<const Matrix6> dJ(cd.dJ.data()), d2J(cd.d2J.data());
+    const auto J_invT = data.limb_J_inv[l].transpose();
+    const Eigen::Map<const Vector6> Q(cd.Q.data()), dQ(cd.dQ.data()), d2Q(cd.d2Q.data());
+    const Vector6 w = J_invT * Q;
+    const Vector6 a = data.limb_J_inv[l].row(model.actuated[l]).transpose();  // J^-T e_a
     data.A.col(l) = a;
     data.b += w;
     if (Order >= 2) {
-      const Matrix6 dJT = cd.dJ.transpose();
-      const Matrix6 d2JT = cd.d2J.transpose();
-      const Vector6 dQ = cd.dQ, d2Q = cd.d2Q;
-      const Vector6 dw = luT.solve(dQ - dJT * w);
-      const Vector6 d2w = luT.solve(d2Q - 2.0 * dJT * dw - d2JT * w);
-      Vector6 da = luT.solve(dJT * a);
-      da = -da;
-      Vector6 d2a = luT.solve(2.0 * dJT * da + d2JT * a);
-      d2a = -d2a;
+      const Vector6 dw = J_invT * (dQ - dJ.transpose() * w);
+      const Vector6 d2w = J_invT * (d2Q - 2.0 * (dJ.transpose() * dw) - d2J.transpose() * w);
+      const Vector6 da = -(J_invT * (dJ.transpose() * a));
+      const Vector6 d2a = -(J_invT * (2.0 * (dJ.transpose() * da) + d2J.transpose() * a));
       data.dA.col(l) = da;
       data.d2A.col(l) = d2a;
       data.db += dw;

@@ -105,6 +105,7 @@ ChainModel::ChainModel(const std::vector<JointSpec>& joints, const std::vector<B
   }
   for (int k = 0; k < n; ++k) {
     B[k] = (k == 0 ? Pose() : A[k - 1].inverse()) * A[k];
+    B_is_translation.push_back(B[k].R == Matrix3::Identity());
     X[k] = Ad_inv_apply(A[k], Y[k]);
     const BodySpec& b = bodies[k];
     // body data are world at home: express in body frame k

@@ -4,9 +4,28 @@ namespace seapkm {
 
 void inverse_dynamics_backward(const ChainModel& model, ChainData& data, const ConstVectorRef& dq,
                                const ConstVectorRef& d2q, const TipWrench& tip, int order) noexcept {
+  inverse_dynamics_backward_free_tip(model, data, dq, d2q, tip, order, model.n);
+}
+
+void inverse_dynamics_backward_free_tip(const ChainModel& model, ChainData& data, const ConstVectorRef& dq,
+                                        const ConstVectorRef& d2q, const TipWrench& tip, int order,
+                                        int n_full) noexcept {
+  // bodies n_full.. are massless with no wrench at the tip: they transmit nothing
+  for (int k = model.n - 1; k >= n_full; --k) {
+    data.W[k].setZero();
+    data.Q[k] = 0.0;
+    if (order >= 1) {
+      data.dW[k].setZero();
+      data.dQ[k] = 0.0;
+    }
+    if (order >= 2) {
+      data.d2W[k].setZero();
+      data.d2Q[k] = 0.0;
+    }
+  }
   // wrench arriving from the outboard side, in the current body's frame
   Vector6 W_out = tip.W, dW_out = tip.dW, d2W_out = tip.d2W;
-  for (int k = model.n - 1; k >= 0; --k) {
+  for (int k = n_full - 1; k >= 0; --k) {
     Vector6& W = data.W[k];
     Vector6& dW = data.dW[k];
     Vector6& d2W = data.d2W[k];

@@ -31,4 +31,32 @@ void jacobian_derivatives(const ChainModel& model, ChainData& data, const ConstV
   }
 }
 
+void jacobian_derivative_order(const ChainModel& model, ChainData& data, const ConstVectorRef& dq,
+                               const ConstVectorRef& d2q, const ConstVectorRef& d3q, int order) noexcept {
+  // the same sums as jacobian_derivatives, one order per call; the suffix sums S_k, dS_k of the
+  // lower orders are kept in data.S, data.dS
+  Vector6 T = Vector6::Zero();  // suffix sum of this order, over j > k
+  for (int k = model.n - 1; k >= 0; --k) {
+    const Vector6 J = data.J.col(k);
+    if (order == 1) {
+      data.S[k] = T;
+      const Vector6 dJ = ad_apply(J, T);
+      data.dJ.col(k) = dJ;
+      T += J * dq[k];
+    } else if (order == 2) {
+      data.dS[k] = T;
+      const Vector6 dJ = data.dJ.col(k);
+      const Vector6 d2J = ad_apply(dJ, data.S[k]) + ad_apply(J, T);
+      data.d2J.col(k) = d2J;
+      T += dJ * dq[k] + J * d2q[k];
+    } else {
+      data.d2S[k] = T;
+      const Vector6 dJ = data.dJ.col(k);
+      const Vector6 d2J = data.d2J.col(k);
+      data.d3J.col(k) = ad_apply(d2J, data.S[k]) + 2.0 * ad_apply(dJ, data.dS[k]) + ad_apply(J, T);
+      T += d2J * dq[k] + 2.0 * dJ * d2q[k] + J * d3q[k];
+    }
+  }
+}
+
 }  // namespace seapkm

@@ -32,22 +32,32 @@ PkmStatus limb_position_ik(const PkmModel& model, PkmData& data, int l, const Pk
   Vector6 q = data.q.col(l);
   const int n = chain.n;
 
+  double residual = INFINITY;
+  bool converged = false;
   if (model.ups[l].valid) {
     Vector6 q_closed;
     if (!ups_position_ik(chain, model.ups[l], model.platform_home, data.C_p, q, q_closed))
       return fail(data, PkmStatus::unreachable, l, -1, 0.0);
     q = q_closed;
+    // the closed form is exact (residuals ~1e-16 measured): accept it after one forward
+    // kinematics and a cheap residual, |R_n - R_p|_F / sqrt 2 (= the angle to first order) and the
+    // position error; Newton polishes only if that is above half the tolerance
+    forward_kinematics(chain, cd, q);
+    const Pose& C_n = cd.C[n - 1];
+    const double e_rot2 = 0.5 * (C_n.R - data.C_p.R).squaredNorm();
+    const double e_pos2 = (C_n.r - data.C_p.r).squaredNorm();
+    residual = std::sqrt(e_rot2 + e_pos2);
+    converged = residual <= 0.5 * options.newton_tolerance;
   }
-  // Newton on the forward kinematics: polishes the closed form, solves general limbs
-  double residual = INFINITY;
-  for (int it = 0; it <= options.newton_max_iterations; ++it) {
+  // Newton on the forward kinematics: polishes the closed form if needed, solves general limbs
+  for (int it = 0; !converged && it <= options.newton_max_iterations; ++it) {
     forward_kinematics(chain, cd, q);
     const Vector6 e = pose_error(cd.C[n - 1], data.C_p);
     residual = e.norm();
     if (!std::isfinite(residual)) break;
     if (residual <= options.newton_tolerance || it == options.newton_max_iterations) break;
     terminal_jacobian(chain, cd);
-    const Matrix6 J = cd.J;
+    const Eigen::Map<const Matrix6> J(cd.J.data());
     Eigen::PartialPivLU<Matrix6>& lu = data.limb_lu[l];
     lu.compute(J);
     const Vector6 step = lu.solve(e);
@@ -71,29 +81,34 @@ PkmStatus limb_position_ik(const PkmModel& model, PkmData& data, int l, const Pk
 }
 
 PkmStatus limb_higher_order_ik(const PkmModel& model, PkmData& data, int l, const PkmOptions& options) noexcept {
+  return limb_derivative_ik(model, data, l, options, 4);
+}
+
+PkmStatus limb_derivative_ik(const PkmModel& model, PkmData& data, int l, const PkmOptions& options,
+                             int max_order) noexcept {
   const ChainModel& chain = model.limbs[l];
   ChainData& cd = data.limb[l];
-  Eigen::PartialPivLU<Matrix6>& lu = data.limb_lu[l];
-  const Matrix6 J = cd.J;
-  lu.compute(J);
-  const double cond = 1.0 / lu.rcond();
+  // PKM limbs have kPlatformDof joints: the Jacobian and its derivatives are 6 x 6
+  const Eigen::Map<const Matrix6> J(cd.J.data()), dJ(cd.dJ.data()), d2J(cd.d2J.data()), d3J(cd.d3J.data());
+  // one inverse serves every order here and the wrench projections of the dynamics; it also gives
+  // the exact 1-norm condition number (cheaper than an LU's estimate)
+  Matrix6& J_inv = data.limb_J_inv[l];
+  const double cond = inverse6(J, J_inv) ? J.cwiseAbs().colwise().sum().maxCoeff() *
+                                               J_inv.cwiseAbs().colwise().sum().maxCoeff()
+                                         : INFINITY;
   data.limb_condition[l] = cond;
   if (!(cond <= options.max_condition)) return fail(data, PkmStatus::limb_singular, l, -1, cond);
 
   // each order needs the Jacobian derivatives of the orders below it: interleave
-  const Vector6 dq = lu.solve(data.V_p);
-  data.dq.col(l) = dq;
-  jacobian_derivatives(chain, cd, data.dq.col(l), data.d2q.col(l), data.d3q.col(l), 1);
-  const Matrix6 dJ = cd.dJ;
-  const Vector6 d2q = lu.solve(data.dV_p - dJ * dq);
-  data.d2q.col(l) = d2q;
-  jacobian_derivatives(chain, cd, data.dq.col(l), data.d2q.col(l), data.d3q.col(l), 2);
-  const Matrix6 d2J = cd.d2J;
-  const Vector6 d3q = lu.solve(data.d2V_p - 2.0 * dJ * d2q - d2J * dq);
-  data.d3q.col(l) = d3q;
-  jacobian_derivatives(chain, cd, data.dq.col(l), data.d2q.col(l), data.d3q.col(l), 3);
-  const Matrix6 d3J = cd.d3J;
-  data.d4q.col(l) = lu.solve(data.d3V_p - 3.0 * dJ * d3q - 3.0 * d2J * d2q - d3J * dq);
+  auto dq = data.dq.col(l), d2q = data.d2q.col(l), d3q = data.d3q.col(l), d4q = data.d4q.col(l);
+  dq.noalias() = J_inv * data.V_p;
+  jacobian_derivative_order(chain, cd, dq, d2q, d3q, 1);
+  d2q.noalias() = J_inv * (data.dV_p - dJ * dq);
+  if (max_order <= 2) return PkmStatus::ok;
+  jacobian_derivative_order(chain, cd, dq, d2q, d3q, 2);
+  d3q.noalias() = J_inv * (data.d2V_p - 2.0 * dJ * d2q - d2J * dq);
+  jacobian_derivative_order(chain, cd, dq, d2q, d3q, 3);
+  d4q.noalias() = J_inv * (data.d3V_p - 3.0 * dJ * d3q - 3.0 * d2J * d2q - d3J * dq);
   return PkmStatus::ok;
 }
 

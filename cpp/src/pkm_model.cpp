@@ -128,6 +128,12 @@ PkmModel::PkmModel(const std::vector<LimbSpec>& limb_specs, const PlatformSpec& 
       }
     }
     ups.push_back(detect_ups(limbs.back(), platform.home));
+    {
+      const ChainModel& c = limbs.back();
+      int n_full = c.n;
+      while (n_full > 0 && c.massless(n_full - 1)) --n_full;
+      limb_dynamic_bodies.push_back(n_full);
+    }
     const ActuatorSpec& a = actuators[l];
     const std::string aw = "actuators[" + std::to_string(l) + "]";
     if (!(a.stiffness > 0.0) || !std::isfinite(a.stiffness)) fail(aw + ".stiffness", "must be positive and finite");

@@ -5,6 +5,12 @@ namespace seapkm {
 void twist_derivatives(const ChainModel& model, ChainData& data, const ConstVectorRef& dq,
                        const ConstVectorRef& d2q, const ConstVectorRef& d3q, const ConstVectorRef& d4q,
                        int order, bool include_gravity) noexcept {
+  twist_derivatives_partial(model, data, dq, d2q, d3q, d4q, order, include_gravity, model.n);
+}
+
+void twist_derivatives_partial(const ChainModel& model, ChainData& data, const ConstVectorRef& dq,
+                               const ConstVectorRef& d2q, const ConstVectorRef& d3q, const ConstVectorRef& d4q,
+                               int order, bool include_gravity, int n_full) noexcept {
   // ground: at rest; gravity rides along as an apparent base acceleration
   Vector6 V_prev = Vector6::Zero();
   Vector6 dV_prev = Vector6::Zero();
@@ -13,6 +19,7 @@ void twist_derivatives(const ChainModel& model, ChainData& data, const ConstVect
   Vector6 d3V_prev = Vector6::Zero();
 
   for (int k = 0; k < model.n; ++k) {
+    if (k == n_full) order = 0;  // the outer bodies: twists only
     const Pose& C = data.C_rel[k];  // pose of body k in body k-1: Ad_{C_k,k-1} = Ad_C^-1
     const Vector6& X = model.X[k];
     const double q1 = dq[k];
@@ -27,10 +34,10 @@ void twist_derivatives(const ChainModel& model, ChainData& data, const ConstVect
         Vector6& d2V = data.d2V[k];
         const double q3 = d3q[k];
         const Vector6 aV = ad_apply(X, V);
-        d2V = Ad_inv_apply(C, d2V_prev) + X * q3 - ad_apply(X, q2 * V + 2.0 * q1 * dV + q1 * q1 * aV);
+        const Vector6 Ad_d2V_prev = Ad_inv_apply(C, d2V_prev);
+        d2V = Ad_d2V_prev + X * q3 - ad_apply(X, q2 * V + 2.0 * q1 * dV + q1 * q1 * aV);
         if (order >= 3) {
           const double q4 = d4q[k];
-          const Vector6 Ad_d2V_prev = Ad_inv_apply(C, d2V_prev);
           data.d3V[k] = Ad_inv_apply(C, d3V_prev) + X * q4 - q1 * ad_apply(X, Ad_d2V_prev) -
                         ad_apply(X, q3 * V + 3.0 * q2 * dV + 2.0 * q1 * d2V +
                                         ad_apply(X, q1 * q1 * dV + 2.0 * q1 * q2 * V));

@@ -42,9 +42,17 @@ int two_axis_rotation(const Vector3& e1, const Vector3& e2, const Vector3& p, co
   return 2;
 }
 
+// Rotation by t about the unit axis e (Rodrigues, written out).
 Matrix3 axis_rotation(const Vector3& e, double t) noexcept {
-  const Matrix3 E = skew(e);
-  return Matrix3::Identity() + std::sin(t) * E + (1.0 - std::cos(t)) * (E * E);
+  Vector6 X;
+  X << e, Vector3::Zero();
+  return exp_revolute(X, t).R;
+}
+
+// exp(-e t) v: a vector turned back by t about the unit axis e, without forming the matrix.
+Vector3 rotate_back(const Vector3& e, double t, const Vector3& v) noexcept {
+  const double s = std::sin(t), c = std::cos(t);
+  return c * v - s * e.cross(v) + (1.0 - c) * e.dot(v) * e;
 }
 
 }  // namespace
@@ -79,13 +87,14 @@ bool ups_position_ik(const ChainModel& chain, const UpsGeometry& ups, const Pose
   const Vector3& e5 = j[4].axis;
   const Vector3& e6 = j[5].axis;
   if (two_axis_rotation(e4, e5, e6, R_S * e6, a1, a2) == 0) return false;
+  const Vector3 v = e6.unitOrthogonal();
+  const Vector3 R_S_v = R_S * v;
   best = INFINITY;
   for (int s = 0; s < 2; ++s) {
     const double t4 = wrap_near(a1[s], q_near[3]), t5 = wrap_near(a2[s], q_near[4]);
-    const Matrix3 R45 = axis_rotation(e4, t4) * axis_rotation(e5, t5);
-    // any vector normal to e6 fixes the last angle
-    const Vector3 v = e6.unitOrthogonal();
-    const double t6 = wrap_near(rotation_angle(e6, v, R45.transpose() * R_S * v), q_near[5]);
+    // any vector normal to e6 fixes the last angle: exp(e6 t6) v = (R4 R5)^T R_S v
+    const Vector3 w = rotate_back(e4, t4, R_S_v);
+    const double t6 = wrap_near(rotation_angle(e6, v, rotate_back(e5, t5, w)), q_near[5]);
     const double dist = std::abs(t4 - q_near[3]) + std::abs(t5 - q_near[4]) + std::abs(t6 - q_near[5]);
     if (dist < best) {
       best = dist;

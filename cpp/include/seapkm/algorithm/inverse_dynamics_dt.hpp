@@ -21,6 +21,13 @@ struct TipWrench {
 void inverse_dynamics_backward(const ChainModel& model, ChainData& data, const ConstVectorRef& dq,
                                const ConstVectorRef& d2q, const TipWrench& tip, int order) noexcept;
 
+// As inverse_dynamics_backward for a chain whose bodies n_full.. are massless and whose tip
+// wrench is zero (`tip` is then applied at body n_full - 1): their W.., Q.. are set to zero without
+// transporting anything, and their dV.. are not read (see twist_derivatives_partial).
+void inverse_dynamics_backward_free_tip(const ChainModel& model, ChainData& data, const ConstVectorRef& dq,
+                                        const ConstVectorRef& d2q, const TipWrench& tip, int order,
+                                        int n_full) noexcept;
+
 // Full pass: forward kinematics, twists to third order (with gravity), backward pass to second
 // order. Q, dQ, d2Q in data. q..d4q are [n].
 void inverse_dynamics_dt(const ChainModel& model, ChainData& data, const ConstVectorRef& q,

@@ -16,4 +16,11 @@ void terminal_jacobian(const ChainModel& model, ChainData& data) noexcept;
 void jacobian_derivatives(const ChainModel& model, ChainData& data, const ConstVectorRef& dq,
                           const ConstVectorRef& d2q, const ConstVectorRef& d3q, int order) noexcept;
 
+// One order (1, 2 or 3) of jacobian_derivatives, for the inverse kinematics that needs dJ before
+// d2q and d2J before d3q: call with order 1, 2, 3 in turn (each needs the results of the calls
+// before it, kept in data.dJ.., data.S, data.dS). Same values as jacobian_derivatives, a third of
+// its work over the three calls.
+void jacobian_derivative_order(const ChainModel& model, ChainData& data, const ConstVectorRef& dq,
+                               const ConstVectorRef& d2q, const ConstVectorRef& d3q, int order) noexcept;
+
 }  // namespace seapkm

@@ -14,9 +14,14 @@ namespace seapkm {
 // and selects the closed-form branch. On success data.q.col(l), data.limb[l].C and .J are set.
 PkmStatus limb_position_ik(const PkmModel& model, PkmData& data, int l, const PkmOptions& options) noexcept;
 
-// Velocity to snap level for limb l (after limb_position_ik): LU of J, condition number, dq..d4q,
-// and J's time derivatives in data.limb[l].
+// Velocity to snap level for limb l (after limb_position_ik): LU and inverse of J, its condition
+// number, dq..d4q, and J's time derivatives in data.limb[l].
 PkmStatus limb_higher_order_ik(const PkmModel& model, PkmData& data, int l, const PkmOptions& options) noexcept;
+
+// limb_higher_order_ik up to the derivative max_order of q: 2 gives dq, d2q (and dJ), as needed
+// for u alone; 4 is limb_higher_order_ik. Also fills data.limb_J_inv[l].
+PkmStatus limb_derivative_ik(const PkmModel& model, PkmData& data, int l, const PkmOptions& options,
+                             int max_order) noexcept;
 
 // Closed-form position IK of a U-P-S limb; the branch nearest to q_near is returned.
 // Returns false when the pose cannot be reached by the U or S joint.

@@ -13,4 +13,11 @@ void twist_derivatives(const ChainModel& model, ChainData& data, const ConstVect
                        const ConstVectorRef& d2q, const ConstVectorRef& d3q, const ConstVectorRef& d4q,
                        int order, bool include_gravity) noexcept;
 
+// As twist_derivatives for bodies 0..n_full-1; bodies n_full.. get V only (their dV.. are not
+// written). The PKM solver uses it with n_full = 1 + the last body with mass, whose outer bodies
+// carry no inertia and need no accelerations.
+void twist_derivatives_partial(const ChainModel& model, ChainData& data, const ConstVectorRef& dq,
+                               const ConstVectorRef& d2q, const ConstVectorRef& d3q, const ConstVectorRef& d4q,
+                               int order, bool include_gravity, int n_full) noexcept;
+
 }  // namespace seapkm

@@ -126,13 +126,19 @@ inline Vector6 log_se3(const Pose& C) noexcept {
 }
 
 // exp(hat(X) q) of a revolute joint screw X = (e; eta) with unit axis e.
-// R = I + sin q E + (1 - cos q) E^2,  r = (I - R) (e x eta) + e (e . eta) q.
+// R = cos q I + sin q E + (1 - cos q) e e^T (= I + sin q E + (1 - cos q) E^2, written out),
+// r = (I - R) (e x eta) + e (e . eta) q.
 inline Pose exp_revolute(const Vector6& X, double q) noexcept {
   const Vector3 e = X.head<3>();
   const Vector3 eta = X.tail<3>();
-  const Matrix3 E = skew(e);
-  const Matrix3 R = Matrix3::Identity() + std::sin(q) * E + (1.0 - std::cos(q)) * (E * E);
-  const Vector3 r = (Matrix3::Identity() - R) * e.cross(eta) + e * (e.dot(eta) * q);
+  const double s = std::sin(q), c = std::cos(q), t = 1.0 - c;
+  const double x = e.x(), y = e.y(), z = e.z();
+  Matrix3 R;
+  R << c + t * x * x, t * x * y - s * z, t * x * z + s * y,  //
+      t * x * y + s * z, c + t * y * y, t * y * z - s * x,   //
+      t * x * z - s * y, t * y * z + s * x, c + t * z * z;
+  const Vector3 n = e.cross(eta);
+  const Vector3 r = n - R * n + e * (e.dot(eta) * q);
   return Pose(R, r);
 }
 

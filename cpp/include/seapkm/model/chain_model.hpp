@@ -45,6 +45,7 @@ class ChainModel {
   std::vector<Pose> A;                     // [n] home pose of body frame k, world
   std::vector<Pose> B;                     // [n] A_{k-1}^-1 A_k (A_{-1} = identity), constant
   std::vector<Vector6> X;                  // [n] joint screws, body-fixed: Ad_{A_k}^-1 Y_k
+  std::vector<char> B_is_translation;      // [n] B_k has identity rotation (all but a tip frame)
   std::vector<SpatialInertia> M;           // [n] body inertia in the body frame
   std::vector<double> lower, upper;        // [n] joint limits
   std::vector<JointSpec> joint_specs;      // [n] as given (axis normalised)

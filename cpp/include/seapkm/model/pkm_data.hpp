@@ -1,4 +1,6 @@
 // Preallocated results and scratch of the PKM algorithms; one per thread, built once per model.
+// One PkmModel may be shared read-only by many threads, each with its own PkmData: the per-sample
+// calls write only their Data (no globals, no locks, no allocation).
 #pragma once
 
 #include <Eigen/LU>
@@ -41,8 +43,12 @@ struct PkmData {
   // limbs, column l = limb l (rows = joints)
   Matrix6 q, dq, d2q, d3q, d4q;      // limb joint values and time derivatives
   std::vector<ChainData> limb;       // [L] per-limb chain results (Q, dQ, d2Q, J, dJ, ...)
-  std::vector<Eigen::PartialPivLU<Matrix6>> limb_lu;  // [L] LU of each limb Jacobian
-  Vector6 limb_condition;            // [L] 1-norm condition number estimate of each limb Jacobian
+  std::vector<Eigen::PartialPivLU<Matrix6>> limb_lu;  // [L] LU of the limb Jacobian of the last Newton
+                                                      //     step (limbs without a closed-form IK)
+  std::vector<Matrix6> limb_J_inv;   // [L] inverse of each limb Jacobian at the solution (inverse6):
+                                     //     used for dq..d4q and the projections J^-T Q, J^-T e_a
+  Vector6 limb_condition;            // [L] 1-norm condition number of each limb Jacobian (exact:
+                                     //     |J|_1 |J^-1|_1 from the inverse above)
 
   // assembly A u = b, columns a_l = J_l^-T e_a
   Matrix6 A, dA, d2A;
@@ -69,6 +75,8 @@ inline PkmData::PkmData(const PkmModel& model) : task(model.task_chain) {
   limb.reserve(model.L);
   for (int l = 0; l < model.L; ++l) limb.emplace_back(model.limbs[l]);
   limb_lu.assign(model.L, Eigen::PartialPivLU<Matrix6>(Matrix6::Identity()));
+  limb_J_inv.assign(model.L, Matrix6::Identity());
+  limb_condition.setZero();
   q.setZero();
   dq.setZero();
   d2q.setZero();

@@ -65,6 +65,8 @@ class PkmModel {
   Vector6 stiffness = Vector6::Zero();      // [L] K
   Vector6 motor_inertia = Vector6::Zero();  // [L] M_m
   Vector6 motor_damping = Vector6::Zero();  // [L] D_m
+  std::vector<int> limb_dynamic_bodies;  // [L] 1 + index of the last limb body with mass (the outer
+                                         //     massless bodies, e.g. of an S joint, are skipped)
   ChainModel task_chain;  // massless P_x P_y P_z R_x R_y R_z chain: task coordinates -> platform motion
 };
 
