@@ -128,8 +128,8 @@ TEST(ChainDynamics, InverseDynamicsSatisfiesLagrangeEquations) {
             central_diff([&](double x) { return Eigen::Matrix<double, 1, 1>(ref.potential(at(x))); }, q[k], kH);
         Qref[k] += -dT[0] + dU[0];
       }
-      EXPECT_TRUE(w.add(rel_err(data.Q, Qref))) << "chain " << i << " t " << t << "\n Q    " << data.Q.transpose()
-                                                << "\n Qref " << Qref.transpose();
+      w.add(rel_err(data.Q, Qref), [&] { return (Describe() << "chain " << i << " t " << t << "\n Q    " << data.Q.transpose()
+                                                << "\n Qref " << Qref.transpose()).str(); });
     }
   }
 }
@@ -145,8 +145,8 @@ TEST(ChainDynamics, DQMatchesFiniteDifferenceOfQ) {
       dynamics_at(model, data, traj, t);
       const VectorXd fdQ = central_diff([&](double s) -> VectorXd { dynamics_at(model, tmp, traj, s); return tmp.Q; }, t, kH);
       const VectorXd fddQ = central_diff([&](double s) -> VectorXd { dynamics_at(model, tmp, traj, s); return tmp.dQ; }, t, kH);
-      EXPECT_TRUE(w1.add(rel_err(data.dQ, fdQ))) << "chain " << i << " t " << t;
-      EXPECT_TRUE(w2.add(rel_err(data.d2Q, fddQ))) << "chain " << i << " t " << t;
+      w1.add(rel_err(data.dQ, fdQ), [&] { return (Describe() << "chain " << i << " t " << t).str(); });
+      w2.add(rel_err(data.d2Q, fddQ), [&] { return (Describe() << "chain " << i << " t " << t).str(); });
     }
   }
 }
@@ -172,7 +172,7 @@ TEST(ChainDynamics, PowerBalanceQdqEqualsRateOfTotalEnergy) {
     for (double t : {0.1, 0.9, 3.3}) {
       dynamics_at(model, data, traj, t);
       const double P = data.Q.dot(traj(1, t));
-      EXPECT_TRUE(w.add(rel_err_scalar(P, central_diff(energy, t, kH)[0]))) << "chain " << i << " t " << t;
+      w.add(rel_err_scalar(P, central_diff(energy, t, kH)[0]), [&] { return (Describe() << "chain " << i << " t " << t).str(); });
     }
   }
 }
@@ -191,8 +191,8 @@ TEST(ChainDynamics, StaticsEqualsGravityLoad) {
       VectorXd q(model.n);
       for (int k = 0; k < model.n; ++k) q[k] = rng.uniform(-2.0, 2.0);
       inverse_dynamics_dt(model, data, q, z, z, z, z);
-      EXPECT_TRUE(w.add(rel_err(data.Q, ref.gravity_load(q)))) << "chain " << i << "\n Q   " << data.Q.transpose()
-                                                                << "\n ref " << ref.gravity_load(q).transpose();
+      w.add(rel_err(data.Q, ref.gravity_load(q)), [&] { return (Describe() << "chain " << i << "\n Q   " << data.Q.transpose()
+                                                                << "\n ref " << ref.gravity_load(q).transpose()).str(); });
       // at rest with no jerk the load is constant in time
       EXPECT_LE(data.dQ.cwiseAbs().maxCoeff(), 1e-12);
       EXPECT_LE(data.d2Q.cwiseAbs().maxCoeff(), 1e-12);
@@ -216,7 +216,7 @@ TEST(ChainDynamics, TipWrenchMapsThroughJacobianTranspose) {
       inverse_dynamics_dt(model, data, q, z, z, z, z, tip);
       terminal_jacobian(model, data);
       const VectorXd JtW = data.J.transpose() * tip.W;
-      EXPECT_TRUE(w.add(rel_err(data.Q, JtW))) << "chain " << i;
+      w.add(rel_err(data.Q, JtW), [&] { return (Describe() << "chain " << i).str(); });
       EXPECT_LE(data.dQ.cwiseAbs().maxCoeff(), 1e-12);
       EXPECT_LE(data.d2Q.cwiseAbs().maxCoeff(), 1e-12);
     }
@@ -251,15 +251,15 @@ TEST(ChainDynamics, TimeVaryingTipWrenchDerivatives) {
     const VectorXd e0 = free.J.transpose() * tip.W;
     const VectorXd e1 = free.dJ.transpose() * tip.W + free.J.transpose() * tip.dW;
     const VectorXd e2 = free.d2J.transpose() * tip.W + 2.0 * free.dJ.transpose() * tip.dW + free.J.transpose() * tip.d2W;
-    EXPECT_TRUE(wa.add(rel_err(VectorXd(data.Q - free.Q), e0))) << "chain " << i;
-    EXPECT_TRUE(wa.add(rel_err(VectorXd(data.dQ - free.dQ), e1))) << "chain " << i;
-    EXPECT_TRUE(wa.add(rel_err(VectorXd(data.d2Q - free.d2Q), e2))) << "chain " << i;
+    wa.add(rel_err(VectorXd(data.Q - free.Q), e0), [&] { return (Describe() << "chain " << i).str(); });
+    wa.add(rel_err(VectorXd(data.dQ - free.dQ), e1), [&] { return (Describe() << "chain " << i).str(); });
+    wa.add(rel_err(VectorXd(data.d2Q - free.d2Q), e2), [&] { return (Describe() << "chain " << i).str(); });
     const VectorXd fdQ =
         central_diff([&](double s) -> VectorXd { dynamics_at(model, tmp, traj, s, tip_at(s)); return tmp.Q; }, t, kH);
     const VectorXd fddQ =
         central_diff([&](double s) -> VectorXd { dynamics_at(model, tmp, traj, s, tip_at(s)); return tmp.dQ; }, t, kH);
-    EXPECT_TRUE(wf.add(rel_err(data.dQ, fdQ))) << "chain " << i;
-    EXPECT_TRUE(wf.add(rel_err(data.d2Q, fddQ))) << "chain " << i;
+    wf.add(rel_err(data.dQ, fdQ), [&] { return (Describe() << "chain " << i).str(); });
+    wf.add(rel_err(data.d2Q, fddQ), [&] { return (Describe() << "chain " << i).str(); });
   }
 }
 

@@ -69,8 +69,8 @@ TEST(ChainKinematics, ForwardKinematicsEqualsProductOfExponentials) {
         const Vector3 e = spec.joints[k].axis.normalized();
         Pr = Pr * joint_motion_reference(spec.joints[k].type, e, spec.joints[k].point, q[k]);
         const Pose Cref = pose_from_matrix((P * pose_matrix(model.A[k]).cast<long double>()).cast<double>());
-        EXPECT_TRUE(w_expm.add(pose_error(data.C[k], Cref))) << "chain " << i << " body " << k;
-        EXPECT_TRUE(w_rod.add(pose_error(data.C[k], Pr * model.A[k]))) << "chain " << i << " body " << k;
+        w_expm.add(pose_error(data.C[k], Cref), [&] { return (Describe() << "chain " << i << " body " << k).str(); });
+        w_rod.add(pose_error(data.C[k], Pr * model.A[k]), [&] { return (Describe() << "chain " << i << " body " << k).str(); });
         // C_rel is the pose of body k in body k-1
         const Pose Cprev = k == 0 ? Pose() : data.C[k - 1];
         EXPECT_LE(pose_error(Cprev * data.C_rel[k], data.C[k]), 1e-13);
@@ -122,7 +122,7 @@ TEST(ChainKinematics, TwistDerivativesMatchFiniteDifferencesInTime) {
             },
             t, kH);
         const Vector6 Vfd = vee4(pose_matrix(data.C[k]).inverse() * dC);
-        EXPECT_TRUE(wV.add(rel_err(data.V[k], Vfd))) << "chain " << i << " body " << k << " t " << t;
+        wV.add(rel_err(data.V[k], Vfd), [&] { return (Describe() << "chain " << i << " body " << k << " t " << t).str(); });
       }
       auto fd_of = [&](int order) {
         return central_diff(
@@ -132,9 +132,9 @@ TEST(ChainKinematics, TwistDerivativesMatchFiniteDifferencesInTime) {
             },
             t, kH);
       };
-      EXPECT_TRUE(wdV.add(rel_err(stack(data.dV), fd_of(0)))) << "chain " << i << " t " << t;
-      EXPECT_TRUE(wd2V.add(rel_err(stack(data.d2V), fd_of(1)))) << "chain " << i << " t " << t;
-      EXPECT_TRUE(wd3V.add(rel_err(stack(data.d3V), fd_of(2)))) << "chain " << i << " t " << t;
+      wdV.add(rel_err(stack(data.dV), fd_of(0)), [&] { return (Describe() << "chain " << i << " t " << t).str(); });
+      wd2V.add(rel_err(stack(data.d2V), fd_of(1)), [&] { return (Describe() << "chain " << i << " t " << t).str(); });
+      wd3V.add(rel_err(stack(data.d3V), fd_of(2)), [&] { return (Describe() << "chain " << i << " t " << t).str(); });
     }
   }
 }
@@ -163,11 +163,11 @@ TEST(ChainKinematics, GravityIsAUniformlyAcceleratingBase) {
       for (int k = 0; k < model.n; ++k) g.segment<3>(6 * k + 3) = -(tmp.C[k].R.transpose() * model.gravity);
       return g;
     };
-    EXPECT_TRUE(w0.add(rel_err(stack(dg.dV) - stack(d0.dV), G(t)))) << "chain " << i;
+    w0.add(rel_err(stack(dg.dV) - stack(d0.dV), G(t)), [&] { return (Describe() << "chain " << i).str(); });
     const VectorXd dG = central_diff(G, t, kH);
-    EXPECT_TRUE(w1.add(rel_err(stack(dg.d2V) - stack(d0.d2V), VectorXd(2.0 * dG)))) << "chain " << i;
+    w1.add(rel_err(stack(dg.d2V) - stack(d0.d2V), VectorXd(2.0 * dG)), [&] { return (Describe() << "chain " << i).str(); });
     const VectorXd d2G = central_diff([&](double s) -> VectorXd { return central_diff(G, s, kH); }, t, kH);
-    EXPECT_TRUE(w2.add(rel_err(stack(dg.d3V) - stack(d0.d3V), VectorXd(3.0 * d2G)))) << "chain " << i;
+    w2.add(rel_err(stack(dg.d3V) - stack(d0.d3V), VectorXd(3.0 * d2G)), [&] { return (Describe() << "chain " << i).str(); });
     // velocities do not see gravity
     EXPECT_EQ(rel_err(stack(dg.V), stack(d0.V)), 0.0);
   }
@@ -195,12 +195,12 @@ TEST(ChainKinematics, TerminalJacobianMatchesFiniteDifferencesInQ) {
             },
             q[j], kH);
         const Vector6 col = data.J.col(j);
-        EXPECT_TRUE(wJ.add(rel_err(col, vee4(Cn_inv * dC)))) << "chain " << i << " column " << j;
+        wJ.add(rel_err(col, vee4(Cn_inv * dC)), [&] { return (Describe() << "chain " << i << " column " << j).str(); });
       }
       const VectorXd zero = VectorXd::Zero(model.n);
       twist_derivatives(model, data, dq, zero, zero, zero, 0, false);
       const Vector6 Jdq = data.J * dq;
-      EXPECT_TRUE(wVJ.add(rel_err(data.V[model.n - 1], Jdq))) << "chain " << i;
+      wVJ.add(rel_err(data.V[model.n - 1], Jdq), [&] { return (Describe() << "chain " << i).str(); });
     }
   }
 }
@@ -222,9 +222,9 @@ TEST(ChainKinematics, JacobianDerivativesMatchFiniteDifferencesInTime) {
             },
             t, kH);
       };
-      EXPECT_TRUE(wdJ.add(rel_err(data.dJ, fd_of(0)))) << "chain " << i << " t " << t;
-      EXPECT_TRUE(wd2J.add(rel_err(data.d2J, fd_of(1)))) << "chain " << i << " t " << t;
-      EXPECT_TRUE(wd3J.add(rel_err(data.d3J, fd_of(2)))) << "chain " << i << " t " << t;
+      wdJ.add(rel_err(data.dJ, fd_of(0)), [&] { return (Describe() << "chain " << i << " t " << t).str(); });
+      wd2J.add(rel_err(data.d2J, fd_of(1)), [&] { return (Describe() << "chain " << i << " t " << t).str(); });
+      wd3J.add(rel_err(data.d3J, fd_of(2)), [&] { return (Describe() << "chain " << i << " t " << t).str(); });
     }
   }
 }
@@ -245,9 +245,9 @@ TEST(ChainKinematics, TerminalTwistDerivativesEqualJacobianExpansion) {
     const Vector6 e1 = data.dJ * dq + data.J * d2q;
     const Vector6 e2 = data.d2J * dq + 2.0 * data.dJ * d2q + data.J * d3q;
     const Vector6 e3 = data.d3J * dq + 3.0 * data.d2J * d2q + 3.0 * data.dJ * d3q + data.J * d4q;
-    EXPECT_TRUE(w.add(rel_err(data.dV[n], e1))) << "chain " << i;
-    EXPECT_TRUE(w.add(rel_err(data.d2V[n], e2))) << "chain " << i;
-    EXPECT_TRUE(w.add(rel_err(data.d3V[n], e3))) << "chain " << i;
+    w.add(rel_err(data.dV[n], e1), [&] { return (Describe() << "chain " << i).str(); });
+    w.add(rel_err(data.d2V[n], e2), [&] { return (Describe() << "chain " << i).str(); });
+    w.add(rel_err(data.d3V[n], e3), [&] { return (Describe() << "chain " << i).str(); });
   }
 }
 

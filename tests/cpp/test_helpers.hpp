@@ -16,6 +16,7 @@
 #include <limits>
 #include <optional>
 #include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -181,18 +182,45 @@ double rel_err(const A& a, const B& ref) {
 }
 inline double rel_err_scalar(double a, double ref) { return std::abs(a - ref) / std::max(1.0, std::abs(ref)); }
 
-// Tracks the worst error of a property over many samples and prints it with the tolerance.
+// Builds a context message with operator<<.
+struct Describe {
+  std::ostringstream os;
+  Describe() { os.precision(17); }
+  template <class T>
+  Describe& operator<<(const T& x) {
+    os << x;
+    return *this;
+  }
+  std::string str() const { return os.str(); }
+};
+
+// Tracks the worst error of a property over many samples, with the context of the worst sample;
+// at the end of its scope it prints the worst error and the tolerance and EXPECTs worst <= tol
+// (one failure per property, not one per sample). NaN counts as a failure.
 struct Worst {
   std::string name;
   double tol;
   double worst = 0.0;
+  std::string where;
+  bool checked = false;
   Worst(std::string n, double t) : name(std::move(n)), tol(t) {}
-  // returns true if within tolerance (so callers can EXPECT on it with context)
-  bool add(double err) {
-    if (!(err <= worst)) worst = err;  // NaN sticks
-    return err <= tol;
+  Worst(const Worst&) = delete;
+  Worst& operator=(const Worst&) = delete;
+  void add(double err) {
+    add(err, [] { return std::string(); });
   }
-  ~Worst() { std::printf("[worst] %-58s %.3e  (tol %.1e)\n", name.c_str(), worst, tol); }
+  template <class F>
+  void add(double err, F&& context) {
+    if (std::isnan(worst)) return;
+    if (std::isnan(err) || err > worst) {
+      worst = err;
+      where = context();
+    }
+  }
+  ~Worst() {
+    std::printf("[worst] %-58s %.3e  (tol %.1e)\n", name.c_str(), worst, tol);
+    EXPECT_LE(worst, tol) << name << (where.empty() ? "" : ", worst at: ") << where;
+  }
 };
 
 // ------------------------------------------------------------------------------------------------

@@ -32,7 +32,7 @@ TEST(Lie, ExpSo3MatchesLongDoubleRodrigues) {
     for (int s = 0; s < 20; ++s) {
       const Vector3 w = rng.unit_vector() * angle;
       const double err = rotation_error(exp_so3(w), rodrigues_ld(w));
-      EXPECT_TRUE(worst.add(err)) << "angle " << angle << " err " << err;
+      worst.add(err, [&] { return (Describe() << "angle " << angle << " err " << err).str(); });
     }
   }
 }
@@ -45,7 +45,7 @@ TEST(Lie, ExpSo3IsARotation) {
       const Matrix3 R = exp_so3(rng.unit_vector() * angle);
       const double err = std::max((R.transpose() * R - Matrix3::Identity()).cwiseAbs().maxCoeff(),
                                   std::abs(R.determinant() - 1.0));
-      EXPECT_TRUE(worst.add(err)) << "angle " << angle;
+      worst.add(err, [&] { return (Describe() << "angle " << angle).str(); });
     }
   }
 }
@@ -61,9 +61,9 @@ TEST(Lie, LogSo3InvertsExpSo3) {
       const Vector3 w = rng.unit_vector() * angle;
       const Vector3 w2 = log_so3(exp_so3(w));
       const double err = (w2 - w).cwiseAbs().maxCoeff();
-      EXPECT_TRUE(worst.add(err)) << "angle " << angle << " w " << w.transpose() << " log " << w2.transpose();
+      worst.add(err, [&] { return (Describe() << "angle " << angle << " w " << w.transpose() << " log " << w2.transpose()).str(); });
       const double err_ref = (log_so3(rodrigues_ld(w)) - w).cwiseAbs().maxCoeff();
-      EXPECT_TRUE(wref.add(err_ref)) << "angle " << angle;
+      wref.add(err_ref, [&] { return (Describe() << "angle " << angle).str(); });
     }
   }
 }
@@ -79,7 +79,7 @@ TEST(Lie, LogSo3AtPiGivesAValidRotationVector) {
     // the angle of R is determined to O(eps) by R (e.g. atan2 of the skew and symmetric parts);
     // an arccos of the trace would resolve it only to sqrt(eps) ~ 1e-8 here
     EXPECT_NEAR(w.norm(), kPi, 1e-12);
-    EXPECT_TRUE(worst.add(rotation_error(rodrigues_ld(w), R)));
+    worst.add(rotation_error(rodrigues_ld(w), R));
   }
 }
 
@@ -94,7 +94,7 @@ TEST(Lie, ExpSe3MatchesTaylorSeriesMatrixExponential) {
       const Pose C = exp_se3(X);
       const Pose Cref = exp_se3_reference(X);
       const double err = pose_error(C, Cref) / (1.0 + X.tail<3>().norm());
-      EXPECT_TRUE(worst.add(err)) << "angle " << angle << " err " << err;
+      worst.add(err, [&] { return (Describe() << "angle " << angle << " err " << err).str(); });
     }
   }
 }
@@ -111,9 +111,9 @@ TEST(Lie, LogSe3InvertsExpSe3) {
       X << rng.unit_vector() * angle, rng.vec(-2.0, 2.0);
       const Vector6 X2 = log_se3(exp_se3(X));
       const double err = (X2 - X).cwiseAbs().maxCoeff() / (1.0 + X.tail<3>().norm());
-      EXPECT_TRUE(worst.add(err)) << "angle " << angle << " X " << X.transpose() << " log " << X2.transpose();
+      worst.add(err, [&] { return (Describe() << "angle " << angle << " X " << X.transpose() << " log " << X2.transpose()).str(); });
       const double err_ref = (log_se3(exp_se3_reference(X)) - X).cwiseAbs().maxCoeff() / (1.0 + X.tail<3>().norm());
-      EXPECT_TRUE(wref.add(err_ref)) << "angle " << angle;
+      wref.add(err_ref, [&] { return (Describe() << "angle " << angle).str(); });
     }
   }
 }
@@ -127,7 +127,7 @@ TEST(Lie, LeftJacobianTimesItsInverseIsIdentity) {
     for (int s = 0; s < 10; ++s) {
       const Vector3 w = rng.unit_vector() * angle;
       const double err = (left_jacobian_so3(w) * left_jacobian_inverse_so3(w) - Matrix3::Identity()).cwiseAbs().maxCoeff();
-      EXPECT_TRUE(worst.add(err)) << "angle " << angle;
+      worst.add(err, [&] { return (Describe() << "angle " << angle).str(); });
     }
   }
 }
@@ -137,7 +137,7 @@ TEST(Lie, AdjointIsAHomomorphism) {
   Worst worst("Ad(T1 T2) - Ad(T1) Ad(T2)", 1e-14);  // products of unit-size numbers and |r| <= 2
   for (int s = 0; s < kSamples; ++s) {
     const Pose T1 = rng.pose(1.0), T2 = rng.pose(1.0);
-    EXPECT_TRUE(worst.add((Ad(T1 * T2) - Ad(T1) * Ad(T2)).cwiseAbs().maxCoeff()));
+    worst.add((Ad(T1 * T2) - Ad(T1) * Ad(T2)).cwiseAbs().maxCoeff());
   }
 }
 
@@ -149,9 +149,9 @@ TEST(Lie, AdjointInverseIsInverseOfAdjoint) {
   for (int s = 0; s < kSamples; ++s) {
     const Pose T = rng.pose(1.0);
     const Matrix6 inv = Ad(T).inverse();
-    EXPECT_TRUE(w1.add((Ad_inv(T) - inv).cwiseAbs().maxCoeff()));
-    EXPECT_TRUE(w2.add((Ad_inv(T) - Ad(T.inverse())).cwiseAbs().maxCoeff()));
-    EXPECT_TRUE(w3.add((Ad_inv(T) * Ad(T) - Matrix6::Identity()).cwiseAbs().maxCoeff()));
+    w1.add((Ad_inv(T) - inv).cwiseAbs().maxCoeff());
+    w2.add((Ad_inv(T) - Ad(T.inverse())).cwiseAbs().maxCoeff());
+    w3.add((Ad_inv(T) * Ad(T) - Matrix6::Identity()).cwiseAbs().maxCoeff());
   }
 }
 
@@ -163,7 +163,7 @@ TEST(Lie, AdjointConjugatesHat) {
     const Pose C = rng.pose(1.0);
     const Vector6 X = rng.vec6(-1.0, 1.0);
     const Matrix4 lhs = pose_matrix(C) * hat4(X) * pose_matrix(C).inverse();
-    EXPECT_TRUE(worst.add((lhs - hat4(Ad(C) * X)).cwiseAbs().maxCoeff()));
+    worst.add((lhs - hat4(Ad(C) * X)).cwiseAbs().maxCoeff());
   }
 }
 
@@ -174,7 +174,7 @@ TEST(Lie, AdjointConjugatesSmallAdjoint) {
     const Pose C = rng.pose(1.0);
     const Vector6 V = rng.vec6(-1.0, 1.0);
     const Matrix6 lhs = Ad(C) * ad(V) * Ad_inv(C);
-    EXPECT_TRUE(worst.add((lhs - ad(Ad(C) * V)).cwiseAbs().maxCoeff()));
+    worst.add((lhs - ad(Ad(C) * V)).cwiseAbs().maxCoeff());
   }
 }
 
@@ -185,7 +185,7 @@ TEST(Lie, SmallAdjointIsTheMatrixCommutator) {
   for (int s = 0; s < kSamples; ++s) {
     const Vector6 X = rng.vec6(-1.0, 1.0), Y = rng.vec6(-1.0, 1.0);
     const Matrix4 lhs = hat4(X) * hat4(Y) - hat4(Y) * hat4(X);
-    EXPECT_TRUE(worst.add((lhs - hat4(ad(X) * Y)).cwiseAbs().maxCoeff()));
+    worst.add((lhs - hat4(ad(X) * Y)).cwiseAbs().maxCoeff());
   }
 }
 
@@ -195,7 +195,7 @@ TEST(Lie, SmallAdjointSatisfiesJacobiIdentity) {
   for (int s = 0; s < kSamples; ++s) {
     const Vector6 X = rng.vec6(-1.0, 1.0), Y = rng.vec6(-1.0, 1.0), Z = rng.vec6(-1.0, 1.0);
     const Vector6 j = ad(X) * (ad(Y) * Z) + ad(Y) * (ad(Z) * X) + ad(Z) * (ad(X) * Y);
-    EXPECT_TRUE(worst.add(j.cwiseAbs().maxCoeff()));
+    worst.add(j.cwiseAbs().maxCoeff());
   }
 }
 
@@ -205,8 +205,8 @@ TEST(Lie, SmallAdjointOfItselfVanishes) {
   Worst worst("ad_X X (matrix and matrix-free)", 1e-14);
   for (int s = 0; s < kSamples; ++s) {
     const Vector6 X = rng.vec6(-3.0, 3.0);
-    EXPECT_TRUE(worst.add((ad(X) * X).cwiseAbs().maxCoeff()));
-    EXPECT_TRUE(worst.add(ad_apply(X, X).cwiseAbs().maxCoeff()));
+    worst.add((ad(X) * X).cwiseAbs().maxCoeff());
+    worst.add(ad_apply(X, X).cwiseAbs().maxCoeff());
   }
 }
 
@@ -222,18 +222,18 @@ TEST(Lie, MatrixFreeApplicationsEqualMatrixForms) {
   for (int s = 0; s < kSamples; ++s) {
     const Pose C = rng.pose(2.0);
     const Vector6 X = rng.vec6(-2.0, 2.0), W = rng.vec6(-2.0, 2.0);
-    EXPECT_TRUE(wAd.add((Ad_apply(C, X) - Ad(C) * X).cwiseAbs().maxCoeff()));
-    EXPECT_TRUE(wAdi.add((Ad_inv_apply(C, X) - Ad_inv(C) * X).cwiseAbs().maxCoeff()));
-    EXPECT_TRUE(wAdT.add((Ad_transpose_apply(C, W) - Ad(C).transpose() * W).cwiseAbs().maxCoeff()));
-    EXPECT_TRUE(wAdiT.add((Ad_inv_transpose_apply(C, W) - Ad_inv(C).transpose() * W).cwiseAbs().maxCoeff()));
-    EXPECT_TRUE(wad.add((ad_apply(X, W) - ad(X) * W).cwiseAbs().maxCoeff()));
-    EXPECT_TRUE(wadd.add((ad_dual_apply(X, W) - ad(X).transpose() * W).cwiseAbs().maxCoeff()));
-    EXPECT_TRUE(wdual.add((ad_dual(X) - ad(X).transpose()).cwiseAbs().maxCoeff()));
+    wAd.add((Ad_apply(C, X) - Ad(C) * X).cwiseAbs().maxCoeff());
+    wAdi.add((Ad_inv_apply(C, X) - Ad_inv(C) * X).cwiseAbs().maxCoeff());
+    wAdT.add((Ad_transpose_apply(C, W) - Ad(C).transpose() * W).cwiseAbs().maxCoeff());
+    wAdiT.add((Ad_inv_transpose_apply(C, W) - Ad_inv(C).transpose() * W).cwiseAbs().maxCoeff());
+    wad.add((ad_apply(X, W) - ad(X) * W).cwiseAbs().maxCoeff());
+    wadd.add((ad_dual_apply(X, W) - ad(X).transpose() * W).cwiseAbs().maxCoeff());
+    wdual.add((ad_dual(X) - ad(X).transpose()).cwiseAbs().maxCoeff());
     const double m = rng.uniform(0.1, 5.0);
     const SpatialInertia I = SpatialInertia::from_com(m, rng.vec(-1.0, 1.0), random_inertia(rng, 0.1 * m));
-    EXPECT_TRUE(wM.add((I.apply(X) - I.matrix() * X).cwiseAbs().maxCoeff() / (1.0 + I.matrix().cwiseAbs().maxCoeff())));
-    EXPECT_TRUE(wKE.add(std::abs(I.kinetic_energy(X) - 0.5 * X.dot(I.matrix() * X)) /
-                        (1.0 + I.matrix().cwiseAbs().maxCoeff())));
+    wM.add((I.apply(X) - I.matrix() * X).cwiseAbs().maxCoeff() / (1.0 + I.matrix().cwiseAbs().maxCoeff()));
+    wKE.add(std::abs(I.kinetic_energy(X) - 0.5 * X.dot(I.matrix() * X)) /
+                        (1.0 + I.matrix().cwiseAbs().maxCoeff()));
   }
 }
 
@@ -245,9 +245,9 @@ TEST(Lie, WrenchTwistPairingIsInvariant) {
   for (int s = 0; s < kSamples; ++s) {
     const Pose C = rng.pose(2.0);
     const Vector6 X = rng.vec6(-2.0, 2.0), Y = rng.vec6(-2.0, 2.0), W = rng.vec6(-2.0, 2.0);
-    EXPECT_TRUE(w1.add(std::abs(Ad_transpose_apply(C, W).dot(X) - W.dot(Ad_apply(C, X)))));
-    EXPECT_TRUE(w2.add(std::abs(ad_dual_apply(X, W).dot(Y) - W.dot(ad_apply(X, Y)))));
-    EXPECT_TRUE(w3.add(std::abs(Ad_inv_transpose_apply(C, W).dot(X) - W.dot(Ad_inv_apply(C, X)))));
+    w1.add(std::abs(Ad_transpose_apply(C, W).dot(X) - W.dot(Ad_apply(C, X))));
+    w2.add(std::abs(ad_dual_apply(X, W).dot(Y) - W.dot(ad_apply(X, Y))));
+    w3.add(std::abs(Ad_inv_transpose_apply(C, W).dot(X) - W.dot(Ad_inv_apply(C, X))));
   }
 }
 
@@ -262,11 +262,11 @@ TEST(Lie, ExpRevoluteEqualsExpSe3OfRevoluteScrew) {
     Vector6 Y;
     Y << e, p.cross(e);
     const Pose C = exp_revolute(Y, q);
-    EXPECT_TRUE(worst.add(pose_error(C, exp_se3_reference(Y * q))));
-    EXPECT_TRUE(worst.add(pose_error(C, joint_motion_reference(JointType::revolute, e, p, q))));
+    worst.add(pose_error(C, exp_se3_reference(Y * q)));
+    worst.add(pose_error(C, joint_motion_reference(JointType::revolute, e, p, q)));
     // points on the axis stay where they are, and the axis direction is preserved
-    EXPECT_TRUE(wfix.add((C.act(p + 0.7 * e) - (p + 0.7 * e)).cwiseAbs().maxCoeff()));
-    EXPECT_TRUE(wfix.add((C.R * e - e).cwiseAbs().maxCoeff()));
+    wfix.add((C.act(p + 0.7 * e) - (p + 0.7 * e)).cwiseAbs().maxCoeff());
+    wfix.add((C.R * e - e).cwiseAbs().maxCoeff());
   }
 }
 
@@ -279,7 +279,7 @@ TEST(Lie, ExpRevoluteHandlesScrewsWithPitch) {
     const double h = rng.uniform(-1.0, 1.0), q = rng.uniform(-3.0, 3.0);
     Vector6 Y;
     Y << e, p.cross(e) + h * e;
-    EXPECT_TRUE(worst.add(pose_error(exp_revolute(Y, q), exp_se3_reference(Y * q))));
+    worst.add(pose_error(exp_revolute(Y, q), exp_se3_reference(Y * q)));
   }
 }
 
@@ -292,11 +292,11 @@ TEST(Lie, ExpPrismaticEqualsExpSe3AndTranslates) {
     Vector6 Y;
     Y << Vector3::Zero(), e;
     const Pose C = exp_prismatic(Y, q);
-    EXPECT_TRUE(worst.add(pose_error(C, exp_se3_reference(Y * q))));
-    EXPECT_TRUE(worst.add(pose_error(C, exp_se3(Y * q))));
+    worst.add(pose_error(C, exp_se3_reference(Y * q)));
+    worst.add(pose_error(C, exp_se3(Y * q)));
     // it really translates by e q and does not rotate
     EXPECT_EQ((C.R - Matrix3::Identity()).cwiseAbs().maxCoeff(), 0.0);
-    EXPECT_TRUE(worst.add((C.r - e * q).cwiseAbs().maxCoeff()));
+    worst.add((C.r - e * q).cwiseAbs().maxCoeff());
     if (std::abs(q) > 0.1) EXPECT_GT(C.r.norm(), 0.09);
   }
 }
@@ -309,7 +309,7 @@ TEST(Lie, ExpSe3ComposesAlongOneScrew) {
     Vector6 X;
     X << rng.unit_vector() * rng.uniform(0.0, 1.0), rng.vec(-1.0, 1.0);
     const double a = rng.uniform(-1.5, 1.5), b = rng.uniform(-1.5, 1.5);
-    EXPECT_TRUE(worst.add(pose_error(exp_se3(X * a) * exp_se3(X * b), exp_se3(X * (a + b)))));
+    worst.add(pose_error(exp_se3(X * a) * exp_se3(X * b), exp_se3(X * (a + b))));
   }
 }
 
@@ -384,10 +384,10 @@ TEST(Lie, FromComAppliesParallelAxisShift) {
     const PointMasses pm = random_point_masses(rng, rng.vec(-1.5, 1.5));
     const SpatialInertia I = SpatialInertia::from_com(pm.mass(), pm.com(), pm.inertia_about_com());
     const Matrix6 Mref = pm.spatial_inertia();
-    EXPECT_TRUE(wM.add(rel_err(I.matrix(), Mref)));
+    wM.add(rel_err(I.matrix(), Mref));
     const Vector6 V = rng.vec6(-2.0, 2.0);
-    EXPECT_TRUE(wh.add(rel_err(I.apply(V), pm.momentum(V))));
-    EXPECT_TRUE(wT.add(rel_err_scalar(I.kinetic_energy(V), pm.kinetic_energy(V))));
+    wh.add(rel_err(I.apply(V), pm.momentum(V)));
+    wT.add(rel_err_scalar(I.kinetic_energy(V), pm.kinetic_energy(V)));
   }
 }
 
@@ -403,14 +403,14 @@ TEST(Lie, ExpressedInParentMatchesTransformedPointMasses) {
     const SpatialInertia IF = IB.expressed_in_parent(C_FB);
     PointMasses pmF = pm;
     for (auto& p : pmF.p) p = C_FB.R * p + C_FB.r;
-    EXPECT_TRUE(wM.add(rel_err(IF.matrix(), pmF.spatial_inertia())));
+    wM.add(rel_err(IF.matrix(), pmF.spatial_inertia()));
     EXPECT_NEAR(IF.mass, IB.mass, 0.0);
     // the same motion seen in both frames: V_B = Ad_{C_FB}^-1 V_F
     const Vector6 VF = rng.vec6(-2.0, 2.0);
     const Vector6 VB = Ad_inv(C_FB) * VF;
-    EXPECT_TRUE(wT.add(rel_err_scalar(IF.kinetic_energy(VF), IB.kinetic_energy(VB))));
-    EXPECT_TRUE(wT.add(rel_err_scalar(0.5 * VF.dot(IF.matrix() * VF), 0.5 * VB.dot(IB.matrix() * VB))));
-    EXPECT_TRUE(wh.add(rel_err(IF.apply(VF), Ad_inv(C_FB).transpose() * IB.apply(VB))));
+    wT.add(rel_err_scalar(IF.kinetic_energy(VF), IB.kinetic_energy(VB)));
+    wT.add(rel_err_scalar(0.5 * VF.dot(IF.matrix() * VF), 0.5 * VB.dot(IB.matrix() * VB)));
+    wh.add(rel_err(IF.apply(VF), Ad_inv(C_FB).transpose() * IB.apply(VB)));
   }
 }
 

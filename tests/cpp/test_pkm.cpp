@@ -40,10 +40,10 @@ TEST(Pkm, PlatformMotionMatchesTaskParameterisationAndItsDerivatives) {
     const TaskTrajectory traj(rng);
     for (double t : sample_times()) {
       solve_at(f.model, data, traj, t);
-      EXPECT_TRUE(wC.add(pose_error(data.C_p, task_pose_reference(f.gs.home, traj(t).col(0)))));
+      wC.add(pose_error(data.C_p, task_pose_reference(f.gs.home, traj(t).col(0))));
       const Matrix4 dC = central_diff(
           [&](double s) -> Matrix4 { return pose_matrix(task_pose_reference(f.gs.home, traj(s).col(0))); }, t, kH);
-      EXPECT_TRUE(wV.add(rel_err(data.V_p, vee4(pose_matrix(data.C_p).inverse() * dC))));
+      wV.add(rel_err(data.V_p, vee4(pose_matrix(data.C_p).inverse() * dC)));
       auto fd = [&](int which) {
         return central_diff(
             [&](double s) -> Vector6 {
@@ -52,9 +52,9 @@ TEST(Pkm, PlatformMotionMatchesTaskParameterisationAndItsDerivatives) {
             },
             t, kH);
       };
-      EXPECT_TRUE(wdV.add(rel_err(data.dV_p, fd(0))));
-      EXPECT_TRUE(wd2V.add(rel_err(data.d2V_p, fd(1))));
-      EXPECT_TRUE(wd3V.add(rel_err(data.d3V_p, fd(2))));
+      wdV.add(rel_err(data.dV_p, fd(0)));
+      wd2V.add(rel_err(data.d2V_p, fd(1)));
+      wd3V.add(rel_err(data.d3V_p, fd(2)));
     }
   }
 }
@@ -73,8 +73,8 @@ TEST(Pkm, EveryLimbClosesTheLoopAtTheIkSolution) {
         ChainData cd(f.model.limbs[l]);
         const Vector6 q = data.q.col(l);
         forward_kinematics(f.model.limbs[l], cd, q);
-        EXPECT_TRUE(w.add(pose_error(cd.C[5], data.C_p))) << "limb " << l << " t " << t;
-        EXPECT_TRUE(w.add(pose_error(data.limb[l].C[5], data.C_p))) << "limb " << l << " t " << t;
+        w.add(pose_error(cd.C[5], data.C_p), [&] { return (Describe() << "limb " << l << " t " << t).str(); });
+        w.add(pose_error(data.limb[l].C[5], data.C_p), [&] { return (Describe() << "limb " << l << " t " << t).str(); });
       }
     }
   }
@@ -97,10 +97,10 @@ TEST(Pkm, ActuatedJointIsTheLegLengthChange) {
   };
   for (double t : sample_times()) {
     solve_at(f.model, data, traj, t);
-    EXPECT_TRUE(w.add(rel_err(data.theta, lengths(data.C_p))));
+    w.add(rel_err(data.theta, lengths(data.C_p)));
     for (int l = 0; l < 6; ++l) EXPECT_EQ(data.theta[l], data.q(2, l));
     const Vector6 fd = central_diff([&](double s) -> Vector6 { return lengths(task_pose_reference(f.gs.home, traj(s).col(0))); }, t, kH);
-    EXPECT_TRUE(wd.add(rel_err(data.dtheta, fd)));
+    wd.add(rel_err(data.dtheta, fd));
   }
 }
 
@@ -122,10 +122,10 @@ TEST(Pkm, LimbJointDerivativesMatchFiniteDifferences) {
             },
             t, kH);
       };
-      EXPECT_TRUE(w1.add(rel_err(data.dq, fd(0)))) << "t " << t;
-      EXPECT_TRUE(w2.add(rel_err(data.d2q, fd(1)))) << "t " << t;
-      EXPECT_TRUE(w3.add(rel_err(data.d3q, fd(2)))) << "t " << t;
-      EXPECT_TRUE(w4.add(rel_err(data.d4q, fd(3)))) << "t " << t;
+      w1.add(rel_err(data.dq, fd(0)), [&] { return (Describe() << "t " << t).str(); });
+      w2.add(rel_err(data.d2q, fd(1)), [&] { return (Describe() << "t " << t).str(); });
+      w3.add(rel_err(data.d3q, fd(2)), [&] { return (Describe() << "t " << t).str(); });
+      w4.add(rel_err(data.d4q, fd(3)), [&] { return (Describe() << "t " << t).str(); });
     }
   }
 }
@@ -141,8 +141,8 @@ TEST(Pkm, ActuatorForceDerivativesMatchFiniteDifferences) {
       solve_at(f.model, data, traj, t);
       const Vector6 fdu = central_diff([&](double s) -> Vector6 { solve_at(f.model, tmp, traj, s); return tmp.u; }, t, kH);
       const Vector6 fddu = central_diff([&](double s) -> Vector6 { solve_at(f.model, tmp, traj, s); return tmp.du; }, t, kH);
-      EXPECT_TRUE(w1.add(rel_err(data.du, fdu))) << "t " << t << "\n du " << data.du.transpose() << "\n fd " << fdu.transpose();
-      EXPECT_TRUE(w2.add(rel_err(data.d2u, fddu))) << "t " << t << "\n d2u " << data.d2u.transpose() << "\n fd  " << fddu.transpose();
+      w1.add(rel_err(data.du, fdu), [&] { return (Describe() << "t " << t << "\n du " << data.du.transpose() << "\n fd " << fdu.transpose()).str(); });
+      w2.add(rel_err(data.d2u, fddu), [&] { return (Describe() << "t " << t << "\n d2u " << data.d2u.transpose() << "\n fd  " << fddu.transpose()).str(); });
       EXPECT_GT(data.du.cwiseAbs().maxCoeff(), 1e-2);  // the trajectory really excites du, d2u
       EXPECT_GT(data.d2u.cwiseAbs().maxCoeff(), 1e-1);
     }
@@ -165,8 +165,8 @@ TEST(Pkm, ActuatorColumnIsTheLegPluckerLine) {
       Vector6 line;
       line << f.gs.p[l].cross(d), d;
       const Vector6 a = data.A.col(l);
-      EXPECT_TRUE(w.add(rel_err(a, line))) << "limb " << l << " t " << t << "\n a    " << a.transpose()
-                                            << "\n line " << line.transpose();
+      w.add(rel_err(a, line), [&] { return (Describe() << "limb " << l << " t " << t << "\n a    " << a.transpose()
+                                            << "\n line " << line.transpose()).str(); });
     }
     EXPECT_TRUE(std::isfinite(data.actuation_condition));
     EXPECT_GE(data.actuation_condition, 1.0);
@@ -186,14 +186,14 @@ TEST(Pkm, SeaFeedForwardRelations) {
   for (double t : sample_times()) {
     solve_at(f.model, data, traj, t);
     const Vector6 K = f.model.stiffness;
-    EXPECT_TRUE(wq.add(rel_err(data.qm, Vector6(data.theta + data.u.cwiseQuotient(K)))));
-    EXPECT_TRUE(wq.add(rel_err(data.deflection, Vector6(data.u.cwiseQuotient(K)))));
+    wq.add(rel_err(data.qm, Vector6(data.theta + data.u.cwiseQuotient(K))));
+    wq.add(rel_err(data.deflection, Vector6(data.u.cwiseQuotient(K))));
     const Vector6 tau = Vector6::Constant(100.0).cwiseProduct(data.d2qm) + Vector6::Constant(20.0).cwiseProduct(data.dqm) + data.u;
-    EXPECT_TRUE(wq.add(rel_err(data.tau, tau)));
+    wq.add(rel_err(data.tau, tau));
     const Vector6 fq = central_diff([&](double s) -> Vector6 { solve_at(f.model, tmp, traj, s); return tmp.qm; }, t, kH);
     const Vector6 fdq = central_diff([&](double s) -> Vector6 { solve_at(f.model, tmp, traj, s); return tmp.dqm; }, t, kH);
-    EXPECT_TRUE(wd.add(rel_err(data.dqm, fq)));
-    EXPECT_TRUE(wd.add(rel_err(data.d2qm, fdq)));
+    wd.add(rel_err(data.dqm, fq));
+    wd.add(rel_err(data.d2qm, fdq));
   }
 }
 
@@ -215,7 +215,7 @@ TEST(Pkm, PowerBalanceActuatorPowerEqualsRateOfTotalEnergy) {
           },
           t, kH);
       const double P = data.u.dot(data.dtheta);
-      EXPECT_TRUE(w.add(rel_err_scalar(P, dE[0]))) << "t " << t << " P " << P << " dE/dt " << dE[0];
+      w.add(rel_err_scalar(P, dE[0]), [&] { return (Describe() << "t " << t << " P " << P << " dE/dt " << dE[0]).str(); });
     }
   }
 }
@@ -241,7 +241,7 @@ TEST(Pkm, StaticActuatorForcesSatisfyVirtualWork) {
         return r;
       };
       const Eigen::Matrix<double, 7, 1> d = central_diff(at, x(j, 0), kH);
-      EXPECT_TRUE(w.add(rel_err_scalar(data.u.dot(d.head<6>()), d[6]))) << "direction " << j;
+      w.add(rel_err_scalar(data.u.dot(d.head<6>()), d[6]), [&] { return (Describe() << "direction " << j).str(); });
     }
     EXPECT_LE(data.du.cwiseAbs().maxCoeff(), 1e-9);  // at rest nothing changes in time
     EXPECT_LE(data.d2u.cwiseAbs().maxCoeff(), 1e-9);
@@ -261,9 +261,9 @@ TEST(Pkm, PlatformLumpedIntoALimbGivesTheSameForces) {
   for (double t : sample_times()) {
     solve_at(sep.model, ds, traj, t);
     solve_at(lump.model, dl, traj, t);
-    EXPECT_TRUE(w.add(rel_err(dl.u, ds.u)));
-    EXPECT_TRUE(w.add(rel_err(dl.du, ds.du)));
-    EXPECT_TRUE(w.add(rel_err(dl.d2u, ds.d2u)));
+    w.add(rel_err(dl.u, ds.u));
+    w.add(rel_err(dl.du, ds.du));
+    w.add(rel_err(dl.d2u, ds.d2u));
   }
 }
 
@@ -286,7 +286,7 @@ TEST(Pkm, GeneralLimbsAreSolvedByNewton) {
       ChainData cd(f.model.limbs[l]);
       const Vector6 q = data.q.col(l);
       forward_kinematics(f.model.limbs[l], cd, q);
-      EXPECT_TRUE(wc.add(pose_error(cd.C[5], data.C_p))) << "limb " << l << " t " << t;
+      wc.add(pose_error(cd.C[5], data.C_p), [&] { return (Describe() << "limb " << l << " t " << t).str(); });
     }
     auto fd = [&](int which) {
       return central_diff(
@@ -296,21 +296,21 @@ TEST(Pkm, GeneralLimbsAreSolvedByNewton) {
           },
           t, kH);
     };
-    EXPECT_TRUE(wq.add(rel_err(data.dq, fd(0))));
-    EXPECT_TRUE(wq.add(rel_err(data.d2q, fd(1))));
-    EXPECT_TRUE(wq.add(rel_err(data.d3q, fd(2))));
-    EXPECT_TRUE(wq.add(rel_err(data.d4q, fd(3))));
+    wq.add(rel_err(data.dq, fd(0)));
+    wq.add(rel_err(data.d2q, fd(1)));
+    wq.add(rel_err(data.d3q, fd(2)));
+    wq.add(rel_err(data.d4q, fd(3)));
     const Vector6 fdu = central_diff([&](double s) -> Vector6 { solve_at(f.model, tmp, traj, s); return tmp.u; }, t, kH);
     const Vector6 fddu = central_diff([&](double s) -> Vector6 { solve_at(f.model, tmp, traj, s); return tmp.du; }, t, kH);
-    EXPECT_TRUE(wu.add(rel_err(data.du, fdu)));
-    EXPECT_TRUE(wu.add(rel_err(data.d2u, fddu)));
+    wu.add(rel_err(data.du, fdu));
+    wu.add(rel_err(data.d2u, fddu));
     const Eigen::Matrix<double, 1, 1> dE = central_diff(
         [&](double s) {
           solve_at(f.model, tmp, traj, s);
           return Eigen::Matrix<double, 1, 1>(pkm_energy(f.model, f.gs, tmp));
         },
         t, kH);
-    EXPECT_TRUE(wp.add(rel_err_scalar(data.u.dot(data.dtheta), dE[0])));
+    wp.add(rel_err_scalar(data.u.dot(data.dtheta), dE[0]));
   }
 }
 
