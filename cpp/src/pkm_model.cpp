@@ -12,6 +12,15 @@ namespace {
   throw std::invalid_argument(where + ": " + what);
 }
 
+// The platform's home pose, checked before anything is built from it.
+const Pose& validated_home(const Pose& home) {
+  if (!home.r.allFinite()) fail("platform.position", "not finite");
+  const Matrix3 RtR = home.R.transpose() * home.R;
+  if (!home.R.allFinite() || (RtR - Matrix3::Identity()).cwiseAbs().maxCoeff() > 1e-9 || home.R.determinant() < 0.0)
+    fail("platform.rpy", "home orientation is not a rotation");
+  return home;
+}
+
 // The virtual chain whose joint values are the task coordinates (x, y, z, a, b, c):
 // C_p = Trans(p0 + (x, y, z)) R_home Rx(a) Ry(b) Rz(c).
 ChainModel make_task_chain(const Pose& home) {
@@ -74,7 +83,7 @@ UpsGeometry detect_ups(const ChainModel& chain, const Pose& platform_home) {
 PkmModel::PkmModel(const std::vector<LimbSpec>& limb_specs, const PlatformSpec& platform,
                    const std::vector<ActuatorSpec>& actuators, const Vector3& gravity_)
     : gravity(gravity_), platform_home(platform.home), platform_spec(platform),
-      task_chain(make_task_chain(platform.home)) {
+      task_chain(make_task_chain(validated_home(platform.home))) {
   if (!gravity.allFinite()) fail("gravity", "not finite");
   if (static_cast<int>(limb_specs.size()) != kPlatformDof) {
     std::ostringstream s;

@@ -43,6 +43,12 @@ struct Pose {
 // Below this angle the Rodrigues coefficients switch to their Taylor series (error ~ theta^8).
 inline constexpr double kSmallAngle = 1e-4;
 
+// 1 - cos(theta) without cancellation: 2 sin^2(theta / 2).
+inline double one_minus_cos(double theta) noexcept {
+  const double s = std::sin(0.5 * theta);
+  return 2.0 * s * s;
+}
+
 // exp: so(3) -> SO(3), Rodrigues' formula.
 inline Matrix3 exp_so3(const Vector3& w) noexcept {
   const double theta2 = w.squaredNorm();
@@ -53,7 +59,7 @@ inline Matrix3 exp_so3(const Vector3& w) noexcept {
     b = 0.5 - theta2 / 24.0 + theta2 * theta2 / 720.0;
   } else {
     a = std::sin(theta) / theta;
-    b = (1.0 - std::cos(theta)) / theta2;
+    b = one_minus_cos(theta) / theta2;
   }
   const Matrix3 W = skew(w);
   return Matrix3::Identity() + a * W + b * W * W;
@@ -61,9 +67,11 @@ inline Matrix3 exp_so3(const Vector3& w) noexcept {
 
 // log: SO(3) -> so(3), rotation vector with angle in [0, pi].
 inline Vector3 log_so3(const Matrix3& R) noexcept {
-  const double cos_theta = std::clamp((R.trace() - 1.0) * 0.5, -1.0, 1.0);
-  const double theta = std::acos(cos_theta);
   const Vector3 axis_sin = unskew(R);  // = sin(theta) * axis
+  const double sin_theta = axis_sin.norm();
+  const double cos_theta = (R.trace() - 1.0) * 0.5;
+  // atan2 keeps theta accurate at every angle (acos loses digits near 0 and pi)
+  const double theta = std::atan2(sin_theta, cos_theta);
   if (theta < kSmallAngle) {
     // theta / sin(theta) ~ 1 + theta^2 / 6
     return axis_sin * (1.0 + theta * theta / 6.0);
@@ -79,7 +87,9 @@ inline Vector3 log_so3(const Matrix3& R) noexcept {
     if (axis.dot(axis_sin) < 0.0) axis = -axis;
     return axis * theta;
   }
-  return axis_sin * (theta / std::sin(theta));
+  // the unit axis times the angle: dividing by the measured |sin| (not sin(theta)) keeps the
+  // angle's rounding error from being amplified by 1 / sin^2 near pi
+  return axis_sin * (theta / sin_theta);
 }
 
 // Left Jacobian of SO(3): r = Jl(xi) eta in exp_se3.
@@ -91,7 +101,7 @@ inline Matrix3 left_jacobian_so3(const Vector3& w) noexcept {
     b = 0.5 - theta2 / 24.0 + theta2 * theta2 / 720.0;
     c = 1.0 / 6.0 - theta2 / 120.0 + theta2 * theta2 / 5040.0;
   } else {
-    b = (1.0 - std::cos(theta)) / theta2;
+    b = one_minus_cos(theta) / theta2;
     c = (theta - std::sin(theta)) / (theta2 * theta);
   }
   const Matrix3 W = skew(w);
@@ -105,7 +115,9 @@ inline Matrix3 left_jacobian_inverse_so3(const Vector3& w) noexcept {
   if (theta < kSmallAngle) {
     c = 1.0 / 12.0 + theta2 / 720.0 + theta2 * theta2 / 30240.0;
   } else {
-    c = (1.0 - theta * std::sin(theta) / (2.0 * (1.0 - std::cos(theta)))) / theta2;
+    // theta sin(theta) / (2 (1 - cos(theta))) = (theta / 2) cot(theta / 2), free of cancellation
+    const double half = 0.5 * theta;
+    c = (1.0 - half * std::cos(half) / std::sin(half)) / theta2;
   }
   const Matrix3 W = skew(w);
   return Matrix3::Identity() - 0.5 * W + c * W * W;
