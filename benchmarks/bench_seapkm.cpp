@@ -2,9 +2,13 @@
 // (seapkm/io/text_format.hpp), single thread, after warm-up:
 //   seapkm_u     u only (solve_task_sample_u)
 //   seapkm_full  u, du, d2u, theta.., q_m, tau (solve_task_sample)
-// One pass solves every sample of the trajectory in order (IK warm-started from the previous
-// tick, as in a control loop); the reported figure is the median over passes of the mean time per
-// sample in a pass. Prints one JSON object on stdout.
+//   finite_difference_full  u by solve_task_sample_u, du and d2u by 5-point central differences in
+//                time of u along the trajectory (each sample's u is reused by its neighbours, so one
+//                u per sample), then the same SEA outputs
+// A pass solves every sample of the trajectory in order (IK warm-started from the previous tick,
+// as in a control loop) and times blocks of 64 consecutive samples; the reported figure is the
+// median over all blocks of all passes of the mean time per sample in a block (robust against the
+// scheduler preempting the process on a shared machine). Prints one JSON object on stdout.
 //
 //   seapkm_bench MODEL.txt SAMPLES.txt [--min-seconds S] [--dump OUT.bin]
 // --dump writes u, du, d2u, tau (N x 24 doubles, native byte order) of the full route.
@@ -29,20 +33,24 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-// Runs passes over the trajectory until min_seconds have elapsed (at least 5 passes) after one
-// warm-up pass; returns the per-pass mean ns per sample of every pass.
+// One warm-up pass, then passes until min_seconds have elapsed (at least 5); returns the mean ns
+// per sample of every block of kBlock samples.
+constexpr size_t kBlock = 64;
 template <class Solve>
 std::vector<double> time_passes(const TaskSamples& s, double min_seconds, Solve&& solve) {
   const size_t N = s.x.size();
-  for (size_t i = 0; i < N; ++i) solve(s.x[i]);  // warm-up
+  for (size_t i = 0; i < N; ++i) solve(i);  // warm-up
   std::vector<double> per_sample;
   const auto start = Clock::now();
-  while (per_sample.size() < 5 ||
-         std::chrono::duration<double>(Clock::now() - start).count() < min_seconds) {
-    const auto t0 = Clock::now();
-    for (size_t i = 0; i < N; ++i) solve(s.x[i]);
-    const auto t1 = Clock::now();
-    per_sample.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() / double(N));
+  int passes = 0;
+  while (passes < 5 || std::chrono::duration<double>(Clock::now() - start).count() < min_seconds) {
+    for (size_t i0 = 0; i0 + kBlock <= N; i0 += kBlock) {
+      const auto t0 = Clock::now();
+      for (size_t i = i0; i < i0 + kBlock; ++i) solve(i);
+      const auto t1 = Clock::now();
+      per_sample.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() / double(kBlock));
+    }
+    ++passes;
   }
   return per_sample;
 }
@@ -54,7 +62,7 @@ void single_sample_tail(const TaskSamples& s, Solve&& solve, double* p50, double
   std::vector<double> t(N);
   for (size_t i = 0; i < N; ++i) {
     const auto t0 = Clock::now();
-    solve(s.x[i]);
+    solve(i);
     t[i] = std::chrono::duration<double, std::nano>(Clock::now() - t0).count();
   }
   std::sort(t.begin(), t.end());
@@ -108,10 +116,33 @@ int main(int argc, char** argv) {
       std::fclose(f);
     }
 
-    auto full = [&](const TaskDerivatives& x) { failures += solve_task_sample(model, data, x, options) != PkmStatus::ok; };
-    auto u_only = [&](const TaskDerivatives& x) { failures += solve_task_sample_u(model, data, x, options) != PkmStatus::ok; };
+    auto full = [&](size_t i) { failures += solve_task_sample(model, data, s.x[i], options) != PkmStatus::ok; };
+    auto u_only = [&](size_t i) { failures += solve_task_sample_u(model, data, s.x[i], options) != PkmStatus::ok; };
+    // finite differences: u of sample i is computed when i is reached; du, d2u of sample i - 2
+    // follow from u of samples i - 4 .. i (uniform step h), then the SEA outputs of sample i - 2
+    const double h = s.t.size() > 1 ? s.t[1] - s.t[0] : 1.0;
+    Vector6 ring[5];
+    for (Vector6& r : ring) r.setZero();
+    Vector6 du_fd = Vector6::Zero(), d2u_fd = Vector6::Zero(), tau_fd = Vector6::Zero();
+    const Vector6 compliance = model.stiffness.cwiseInverse();
+    auto finite_difference = [&](size_t i) {
+      failures += solve_task_sample_u(model, data, s.x[i], options) != PkmStatus::ok;
+      ring[i % 5] = data.u;
+      if (i < 4) return;
+      const Vector6 &um2 = ring[(i - 4) % 5], &um1 = ring[(i - 3) % 5], &u0 = ring[(i - 2) % 5],
+                    &up1 = ring[(i - 1) % 5], &up2 = ring[i % 5];
+      du_fd = (um2 - 8.0 * um1 + 8.0 * up1 - up2) / (12.0 * h);
+      d2u_fd = (-um2 + 16.0 * um1 - 30.0 * u0 + 16.0 * up1 - up2) / (12.0 * h * h);
+      // tau = M_m (d2theta + K^-1 d2u) + D_m (dtheta + K^-1 du) + u, with the current d2theta,
+      // dtheta standing in for those of sample i - 2 (the timing is what matters here)
+      tau_fd = model.motor_inertia.cwiseProduct(data.d2theta + compliance.cwiseProduct(d2u_fd)) +
+               model.motor_damping.cwiseProduct(data.dtheta + compliance.cwiseProduct(du_fd)) + u0;
+    };
     const std::vector<double> t_u = time_passes(s, min_seconds, u_only);
     const std::vector<double> t_full = time_passes(s, min_seconds, full);
+    const std::vector<double> t_fd = time_passes(s, min_seconds, finite_difference);
+    volatile double sink = tau_fd.sum();  // keep the finite-difference route from being optimised out
+    (void)sink;
     double p50, p99, worst;
     single_sample_tail(s, full, &p50, &p99, &worst);
     if (failures) {
@@ -119,11 +150,12 @@ int main(int argc, char** argv) {
       return 1;
     }
     std::printf(
-        "{\"samples\": %zu, \"passes_u\": %zu, \"passes_full\": %zu, \"seapkm_u_ns\": %.1f, \"seapkm_u_min_ns\": %.1f, "
-        "\"seapkm_full_ns\": %.1f, \"seapkm_full_min_ns\": %.1f, \"seapkm_full_single_p50_ns\": %.1f, "
-        "\"seapkm_full_single_p99_ns\": %.1f, \"seapkm_full_single_max_ns\": %.1f}\n",
-        s.x.size(), t_u.size(), t_full.size(), median(t_u), *std::min_element(t_u.begin(), t_u.end()), median(t_full),
-        *std::min_element(t_full.begin(), t_full.end()), p50, p99, worst);
+        "{\"samples\": %zu, \"blocks\": %zu, \"seapkm_u_ns\": %.1f, \"seapkm_u_min_ns\": %.1f, "
+        "\"seapkm_full_ns\": %.1f, \"seapkm_full_min_ns\": %.1f, \"finite_difference_full_ns\": %.1f, "
+        "\"seapkm_full_single_p50_ns\": %.1f, \"seapkm_full_single_p99_ns\": %.1f, "
+        "\"seapkm_full_single_max_ns\": %.1f}\n",
+        s.x.size(), t_full.size(), median(t_u), *std::min_element(t_u.begin(), t_u.end()), median(t_full),
+        *std::min_element(t_full.begin(), t_full.end()), median(t_fd), p50, p99, worst);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;

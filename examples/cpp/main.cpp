@@ -1,0 +1,83 @@
+// A 1 kHz feed-forward loop over a platform trajectory: per tick the SEA motor force tau from the
+// task coordinates and their derivatives, with seapkm's control-loop call.
+//
+//   control_loop MODEL.txt SAMPLES.txt [--every K] [--realtime]
+//
+// MODEL.txt and SAMPLES.txt are the plain-text model and task samples (seapkm/io/text_format.hpp)
+// written from the YAML files by examples/cpp/export_text.py (C++ has no YAML parser here):
+//   python examples/cpp/export_text.py examples/models/recupera_torso.yaml \
+//          examples/trajectories/torso_rehab.yaml out/   # out/model.txt, out/samples.txt at 1 kHz
+// Prints "t tau_1 .. tau_6" every K ticks (default 100) and a summary line. --realtime sleeps to
+// each 1 ms tick as a real loop would; without it the ticks run back to back.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <thread>
+
+#include <seapkm/seapkm.hpp>
+
+int main(int argc, char** argv) {
+  if (argc < 3) {
+    std::fprintf(stderr, "usage: %s MODEL.txt SAMPLES.txt [--every K] [--realtime]\n", argv[0]);
+    return 2;
+  }
+  int every = 100;
+  bool realtime = false;
+  for (int a = 3; a < argc; ++a) {
+    if (!std::strcmp(argv[a], "--every") && a + 1 < argc)
+      every = std::max(1, std::atoi(argv[++a]));
+    else if (!std::strcmp(argv[a], "--realtime"))
+      realtime = true;
+    else {
+      std::fprintf(stderr, "unknown argument %s\n", argv[a]);
+      return 2;
+    }
+  }
+
+  // before the loop: everything that allocates (model, data, reading the files)
+  seapkm::TaskSamples samples;
+  seapkm::PkmSpec spec;
+  try {
+    spec = seapkm::read_model_text(argv[1]);
+    samples = seapkm::read_task_samples_text(argv[2]);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+  const seapkm::PkmModel model = spec.build();  // shared by all threads of a controller
+  seapkm::PkmData data(model);                  // one per thread
+  const seapkm::PkmOptions options;
+
+  using Clock = std::chrono::steady_clock;
+  const auto period = std::chrono::microseconds(1000);
+  auto next = Clock::now();
+  double worst_us = 0.0, total_us = 0.0;
+  std::printf("# t tau_1 tau_2 tau_3 tau_4 tau_5 tau_6\n");
+  for (size_t i = 0; i < samples.x.size(); ++i) {
+    // one tick: no allocation, no locks, no I/O inside solve_task_sample
+    const auto t0 = Clock::now();
+    const seapkm::PkmStatus status = seapkm::solve_task_sample(model, data, samples.x[i], options);
+    const double us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+    worst_us = std::max(worst_us, us);
+    total_us += us;
+    if (status != seapkm::PkmStatus::ok) {
+      std::fprintf(stderr, "tick %zu (t = %g s): %s (limb %d)\n", i, samples.t[i], seapkm::to_string(status),
+                   data.failed_limb);
+      return 1;
+    }
+    if (i % every == 0) {
+      std::printf("%.6f", samples.t[i]);
+      for (int l = 0; l < model.L; ++l) std::printf(" %.12e", data.tau[l]);
+      std::printf("\n");
+    }
+    if (realtime) {
+      next += period;
+      std::this_thread::sleep_until(next);
+    }
+  }
+  std::printf("# ticks %zu failures 0 mean_us %.2f worst_us %.2f\n", samples.x.size(),
+              total_us / double(std::max<size_t>(1, samples.x.size())), worst_us);
+  return 0;
+}
