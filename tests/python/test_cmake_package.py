@@ -40,9 +40,15 @@ def _run(cmd, cwd=None):
 
 def test_installed_package_builds_the_example_and_it_prints_the_python_tau(tmp_path):
     build, prefix, ex = tmp_path / "build", tmp_path / "prefix", tmp_path / "example"
-    _run(["cmake", "-S", ROOT, "-B", str(build), "-DCMAKE_BUILD_TYPE=Release",
-          f"-DPython_EXECUTABLE={sys.executable}"])
-    _run(["cmake", "--build", str(build), "-j2"])
+    # `make test` has just built the library in build/cpp (the C++ tests): install that build
+    # rather than compiling the library a third time; standalone, configure a fresh one
+    existing = os.path.join(ROOT, "build", "cpp")
+    if os.path.isfile(os.path.join(existing, "CMakeCache.txt")):
+        build = existing
+    else:
+        _run(["cmake", "-S", ROOT, "-B", str(build), "-DCMAKE_BUILD_TYPE=Release",
+              f"-DPython_EXECUTABLE={sys.executable}"])
+    _run(["cmake", "--build", str(build), "--target", "seapkm", "-j2"])
     _run(["cmake", "--install", str(build), "--prefix", str(prefix)])
     assert (prefix / "lib" / "cmake" / "seapkm" / "seapkmConfig.cmake").is_file() or \
         (prefix / "lib64" / "cmake" / "seapkm" / "seapkmConfig.cmake").is_file()
