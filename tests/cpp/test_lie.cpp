@@ -256,6 +256,7 @@ TEST(Lie, ExpRevoluteEqualsExpSe3OfRevoluteScrew) {
   // closed form vs series: a few ulps of |p| q; 1e-13 with |p| <= 2, |q| <= 3
   Worst worst("exp_revolute(Y,q) vs Taylor expm(hat(Y) q)", 1e-13);
   Worst wfix("exp_revolute fixes the axis line", 1e-14);
+  Worst wlib("exp_revolute(Y,q) vs exp_se3(Y q)", 1e-13);  // both closed forms, |q| >= ~1e-3 here
   for (int s = 0; s < kSamples; ++s) {
     const Vector3 e = rng.unit_vector(), p = rng.vec(-2.0, 2.0);
     const double q = rng.uniform(-3.0, 3.0);
@@ -264,6 +265,7 @@ TEST(Lie, ExpRevoluteEqualsExpSe3OfRevoluteScrew) {
     const Pose C = exp_revolute(Y, q);
     worst.add(pose_error(C, exp_se3_reference(Y * q)));
     worst.add(pose_error(C, joint_motion_reference(JointType::revolute, e, p, q)));
+    wlib.add(pose_error(C, exp_se3(Y * q)));
     // points on the axis stay where they are, and the axis direction is preserved
     wfix.add((C.act(p + 0.7 * e) - (p + 0.7 * e)).cwiseAbs().maxCoeff());
     wfix.add((C.R * e - e).cwiseAbs().maxCoeff());

@@ -190,6 +190,9 @@ TEST(ZeroAllocation, ProbeDetectsAllocations) {
 }
 
 TEST(ZeroAllocation, ChainAlgorithmsDoNotAllocate) {
+  // one probe around each algorithm call, so a failure names the algorithm
+  const char* names[] = {"forward_kinematics", "twist_derivatives", "terminal_jacobian",
+                         "jacobian_derivatives", "inverse_dynamics_backward", "inverse_dynamics_dt"};
   for (int i = 0; i < 10; ++i) {
     Rng rng(11000 + i);
     const ChainSpec spec = random_chain_spec(rng, 1 + i, 0.25, i % 2 == 1);
@@ -200,9 +203,14 @@ TEST(ZeroAllocation, ChainAlgorithmsDoNotAllocate) {
     Eigen::VectorXd q(model.n), dq(model.n), d2q(model.n), d3q(model.n), d4q(model.n);
     TipWrench tip;
     tip.W = rng.vec6(-1.0, 1.0);
+    long news[6] = {0}, mallocs[6] = {0}, eigen[6] = {0};
+    auto measure = [&](int a, auto&& call) {
+      AllocationProbe probe;
+      call();
+      probe.stop();
+      news[a] += probe.news, mallocs[a] += probe.mallocs, eigen[a] += probe.eigen;
+    };
     double checksum = 0.0;
-
-    AllocationProbe probe;
     for (int tick = 0; tick < 100; ++tick) {
       const double t = 0.01 * tick;
       for (int k = 0; k < model.n; ++k) {
@@ -213,16 +221,19 @@ TEST(ZeroAllocation, ChainAlgorithmsDoNotAllocate) {
         d3q[k] = -a * w * w * w * std::cos(arg);
         d4q[k] = a * w * w * w * w * std::sin(arg);
       }
-      forward_kinematics(model, data, q);
-      twist_derivatives(model, data, dq, d2q, d3q, d4q, 3, true);
-      terminal_jacobian(model, data);
-      jacobian_derivatives(model, data, dq, d2q, d3q, 3);
-      inverse_dynamics_backward(model, data, dq, d2q, tip, 2);
-      inverse_dynamics_dt(model, data, q, dq, d2q, d3q, d4q, tip);
+      measure(0, [&] { forward_kinematics(model, data, q); });
+      measure(1, [&] { twist_derivatives(model, data, dq, d2q, d3q, d4q, 3, true); });
+      measure(2, [&] { terminal_jacobian(model, data); });
+      measure(3, [&] { jacobian_derivatives(model, data, dq, d2q, d3q, 3); });
+      measure(4, [&] { inverse_dynamics_backward(model, data, dq, d2q, tip, 2); });
+      measure(5, [&] { inverse_dynamics_dt(model, data, q, dq, d2q, d3q, d4q, tip); });
       checksum += data.d2Q[0] + data.d3J(0, 0);
     }
-    probe.stop();
-    EXPECT_NO_ALLOCATION(probe, "chain " << i << " (n = " << model.n << ")");
+    for (int a = 0; a < 6; ++a) {
+      EXPECT_EQ(news[a], 0) << names[a] << ", chain " << i << " (n = " << model.n << "): operator new calls";
+      EXPECT_EQ(mallocs[a], 0) << names[a] << ", chain " << i << ": malloc-family calls";
+      EXPECT_EQ(eigen[a], 0) << names[a] << ", chain " << i << ": Eigen heap (assert)";
+    }
     EXPECT_TRUE(std::isfinite(checksum));
   }
 }
