@@ -75,8 +75,9 @@ TEST(ChainKinematics, ForwardKinematicsEqualsProductOfExponentials) {
         const Pose Cprev = k == 0 ? Pose() : data.C[k - 1];
         EXPECT_LE(pose_error(Cprev * data.C_rel[k], data.C[k]), 1e-13);
       }
-      if (s == 0)
+      if (s == 0) {
         for (int k = 0; k < model.n; ++k) EXPECT_LE(pose_error(data.C[k], model.A[k]), 1e-15);  // home
+      }
     }
   }
 }

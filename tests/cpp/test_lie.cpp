@@ -181,7 +181,7 @@ TEST(Lie, AdjointConjugatesSmallAdjoint) {
 TEST(Lie, SmallAdjointIsTheMatrixCommutator) {
   // [hat(X), hat(Y)] = hat(ad_X Y): fixes the sign and layout of ad independently
   Rng rng(114);
-  Worst worst("hat(X) hat(Y) - hat(Y) hat(X) - hat(ad_X Y)", 1e-15);
+  Worst worst("hat(X) hat(Y) - hat(Y) hat(X) - hat(ad_X Y)", 4e-15);  // a few ulps of sums of size ~2
   for (int s = 0; s < kSamples; ++s) {
     const Vector6 X = rng.vec6(-1.0, 1.0), Y = rng.vec6(-1.0, 1.0);
     const Matrix4 lhs = hat4(X) * hat4(Y) - hat4(Y) * hat4(X);
@@ -240,7 +240,8 @@ TEST(Lie, MatrixFreeApplicationsEqualMatrixForms) {
 TEST(Lie, WrenchTwistPairingIsInvariant) {
   // power W^T V is frame independent: (Ad_C^T W) . X = W . (Ad_C X), and ad^T is the dual of ad
   Rng rng(118);
-  Worst w1("Ad_transpose_apply(C,W).X - W.Ad_apply(C,X)", 1e-13), w2("ad_dual_apply(X,W).Y - W.ad_apply(X,Y)", 1e-14),
+  // dot products of six terms of size up to ~10 (|r|, |X|, |W| <= 2..3.5): a few ulps of 50 -> 1e-13
+  Worst w1("Ad_transpose_apply(C,W).X - W.Ad_apply(C,X)", 1e-13), w2("ad_dual_apply(X,W).Y - W.ad_apply(X,Y)", 1e-13),
       w3("Ad_inv_transpose_apply(C,W).X - W.Ad_inv_apply(C,X)", 1e-13);
   for (int s = 0; s < kSamples; ++s) {
     const Pose C = rng.pose(2.0);
@@ -299,7 +300,9 @@ TEST(Lie, ExpPrismaticEqualsExpSe3AndTranslates) {
     // it really translates by e q and does not rotate
     EXPECT_EQ((C.R - Matrix3::Identity()).cwiseAbs().maxCoeff(), 0.0);
     worst.add((C.r - e * q).cwiseAbs().maxCoeff());
-    if (std::abs(q) > 0.1) EXPECT_GT(C.r.norm(), 0.09);
+    if (std::abs(q) > 0.1) {
+      EXPECT_GT(C.r.norm(), 0.09);
+    }
   }
 }
 
