@@ -113,6 +113,18 @@ class _Decimated:
         return value
 
 
+def _finish(plt, fig, axes, names, folder, filename, extra=None, legend=True):
+    """Time axis label, the shared legend, layout; save to folder/filename and close."""
+    axes[-1].set_xlabel("time t (s)")
+    if legend:
+        _legend(fig, names, extra=extra or ())
+    _layout(fig, legend=legend)
+    path = os.path.join(folder, filename)
+    _save(fig, path)
+    plt.close(fig)
+    return path
+
+
 def write_plots(table, model, folder: str) -> list[str]:
     """Write the PNG plots into folder; returns their paths (PLOT_FILES order)."""
     plt = _pyplot()
@@ -141,45 +153,25 @@ def write_plots(table, model, folder: str) -> list[str]:
         k = 1
     _lines(axes[k], t, table.theta, f"theta ({pu})", "actuated coordinate theta (from home)", ps)
     _lines(axes[k + 1], t, table.dtheta, f"dtheta ({vu})", "rate dtheta", vs)
-    axes[-1].set_xlabel("time t (s)")
-    _legend(fig, names)
-    _layout(fig)
-    paths.append(os.path.join(folder, "ik.png"))
-    _save(fig, paths[-1])
-    plt.close(fig)
+    paths.append(_finish(plt, fig, axes, names, folder, "ik.png"))
 
     # actuator forces and their first two time derivatives
     fig, axes = _figure(plt, 3, "Actuator forces u and their time derivatives", sub)
     _lines(axes[0], t, table.u, f"u ({fu})", "actuator force u")
     _lines(axes[1], t, table.du, f"du ({fu}/s)", "first derivative du")
     _lines(axes[2], t, table.d2u, f"d2u ({fu}/s²)", "second derivative d2u")
-    axes[-1].set_xlabel("time t (s)")
-    _legend(fig, names)
-    _layout(fig)
-    paths.append(os.path.join(folder, "forces.png"))
-    _save(fig, paths[-1])
-    plt.close(fig)
+    paths.append(_finish(plt, fig, axes, names, folder, "forces.png"))
 
     # spring deflection
     fig, axes = _figure(plt, 1, "Spring deflection of the series elastic actuators", sub, 3.2)
     _lines(axes[0], t, table.deflection, f"q_m - theta ({pu})", "deflection q_m - theta = u / K", ps)
-    axes[0].set_xlabel("time t (s)")
-    _legend(fig, names)
-    _layout(fig)
-    paths.append(os.path.join(folder, "deflection.png"))
-    _save(fig, paths[-1])
-    plt.close(fig)
+    paths.append(_finish(plt, fig, axes, names, folder, "deflection.png"))
 
     # motor force (feed-forward) against the actuator force
     fig, axes = _figure(plt, 2, "Motor force tau (SEA feed-forward)", sub, 2.6)
     _lines(axes[0], t, table.tau, f"tau ({fu})", "motor force tau = M_m (d2theta + d2u / K) + D_m dq_m + u")
     _lines(axes[1], t, table.tau - table.u, f"tau - u ({fu})", "motor dynamics part tau - u")
-    axes[-1].set_xlabel("time t (s)")
-    _legend(fig, names)
-    _layout(fig)
-    paths.append(os.path.join(folder, "tau.png"))
-    _save(fig, paths[-1])
-    plt.close(fig)
+    paths.append(_finish(plt, fig, axes, names, folder, "tau.png"))
 
     # condition numbers, log scale
     fig, axes = _figure(plt, 1, "Condition numbers (distance from singularities)", sub, 3.4)
@@ -194,13 +186,8 @@ def write_plots(table, model, folder: str) -> list[str]:
     ax.yaxis.set_minor_formatter(NullFormatter())
     ax.set_ylabel("condition number (-)")
     ax.set_title("limb Jacobians (solid) and actuation matrix (dashed)", loc="left")
-    ax.set_xlabel("time t (s)")
     ax.margins(x=0)
-    _legend(fig, names, extra=[("actuation", "#222222", "--")])
-    _layout(fig)
-    paths.append(os.path.join(folder, "condition.png"))
-    _save(fig, paths[-1])
-    plt.close(fig)
+    paths.append(_finish(plt, fig, axes, names, folder, "condition.png", extra=[("actuation", "#222222", "--")]))
 
     # the task-space trajectory that was solved
     fig, axes = _figure(plt, 2, "Platform motion (task coordinates from home)", sub, 2.6)
@@ -216,9 +203,5 @@ def write_plots(table, model, folder: str) -> list[str]:
     for ax in axes:
         ax.margins(x=0)
         ax.legend(loc="upper right", ncol=3, fontsize=9)
-    axes[-1].set_xlabel("time t (s)")
-    _layout(fig, legend=False)
-    paths.append(os.path.join(folder, "task.png"))
-    _save(fig, paths[-1])
-    plt.close(fig)
+    paths.append(_finish(plt, fig, axes, names, folder, "task.png", legend=False))
     return paths
