@@ -11,6 +11,7 @@ endif()
 option(SEAPKM_BUILD_PYTHON "Build the Python module (set by pip install)" OFF)
 option(SEAPKM_BUILD_TESTS "Build the C++ tests" OFF)
 option(SEAPKM_BUILD_BENCHMARKS "Build the C++ benchmarks" OFF)
+option(SEAPKM_NATIVE "Compile for the build machine's CPU (-march=native: AVX2/FMA where present); the binaries then run only on such CPUs" OFF)
 
 # Eigen: a system or user-given installation, else the headers of PyPI cmeel-eigen in the
 # running Python environment (so `pip install .` needs nothing else).
@@ -46,6 +47,11 @@ target_link_libraries(seapkm PUBLIC Eigen3::Eigen)
 target_compile_features(seapkm PUBLIC cxx_std_17)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(seapkm PRIVATE -Wall -Wextra)
+  # PUBLIC: Eigen's alignment of fixed-size members depends on the instruction set, so every
+  # translation unit sharing PkmData must be compiled with the same -march
+  if(SEAPKM_NATIVE)
+    target_compile_options(seapkm PUBLIC -march=native)
+  endif()
 endif()
 
 if(SEAPKM_BUILD_PYTHON)

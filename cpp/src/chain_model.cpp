@@ -107,6 +107,10 @@ ChainModel::ChainModel(const std::vector<JointSpec>& joints, const std::vector<B
     B[k] = (k == 0 ? Pose() : A[k - 1].inverse()) * A[k];
     B_is_translation.push_back(B[k].R == Matrix3::Identity());
     X[k] = Ad_inv_apply(A[k], Y[k]);
+    // body frames with the origin on the axis make the screw sparse: the recursions use it
+    screw_kind.push_back(X[k].tail<3>().isZero(0.0)   ? ScrewKind::rotation
+                         : X[k].head<3>().isZero(0.0) ? ScrewKind::translation
+                                                      : ScrewKind::general);
     const BodySpec& b = bodies[k];
     // body data are world at home: express in body frame k
     const Pose Ainv = A[k].inverse();

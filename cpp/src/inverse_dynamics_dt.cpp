@@ -2,6 +2,36 @@
 
 namespace seapkm {
 
+namespace {
+
+// Joint forces of body k and its wrenches carried to body k-1, specialised on the screw's sparsity.
+template <ScrewKind K>
+inline void joint_and_transport(const ChainModel& model, ChainData& data, int k, const Vector6& X,
+                                const ConstVectorRef& dq, const ConstVectorRef& d2q, int order, Vector6& W_out,
+                                Vector6& dW_out, Vector6& d2W_out) noexcept {
+  (void)model;
+  const Vector6& W = data.W[k];
+  const Vector6& dW = data.dW[k];
+  const Vector6& d2W = data.d2W[k];
+  data.Q[k] = screw_dot<K>(X, W);
+  if (order >= 1) data.dQ[k] = screw_dot<K>(X, dW);
+  if (order >= 2) data.d2Q[k] = screw_dot<K>(X, d2W);
+  if (k == 0) return;
+  // transport to body k-1: T = Ad_{C_k,k-1}^T = Ad_{C_rel}^-T, and d/dt T = -dq_k T ad_{X_k}^T
+  const Pose& C = data.C_rel[k];
+  const double q1 = dq[k];
+  if (order >= 2) {
+    const double q2 = d2q[k];
+    const Vector6 aW = ad_dual_screw<K>(X, W);
+    const Vector6 adW = ad_dual_screw<K>(X, dW);
+    d2W_out = Ad_inv_transpose_apply(C, d2W - 2.0 * q1 * adW + q1 * q1 * ad_dual_screw<K>(X, aW) - q2 * aW);
+  }
+  if (order >= 1) dW_out = Ad_inv_transpose_apply(C, dW - q1 * ad_dual_screw<K>(X, W));
+  W_out = Ad_inv_transpose_apply(C, W);
+}
+
+}  // namespace
+
 void inverse_dynamics_backward(const ChainModel& model, ChainData& data, const ConstVectorRef& dq,
                                const ConstVectorRef& d2q, const TipWrench& tip, int order) noexcept {
   inverse_dynamics_backward_free_tip(model, data, dq, d2q, tip, order, model.n);
@@ -52,22 +82,17 @@ void inverse_dynamics_backward_free_tip(const ChainModel& model, ChainData& data
       }
     }
     const Vector6& X = model.X[k];
-    data.Q[k] = X.dot(W);
-    if (order >= 1) data.dQ[k] = X.dot(dW);
-    if (order >= 2) data.d2Q[k] = X.dot(d2W);
-
-    if (k == 0) break;
-    // transport to body k-1: T = Ad_{C_k,k-1}^T = Ad_{C_rel}^-T, and d/dt T = -dq_k T ad_{X_k}^T
-    const Pose& C = data.C_rel[k];
-    const double q1 = dq[k];
-    if (order >= 2) {
-      const double q2 = d2q[k];
-      const Vector6 aW = ad_dual_apply(X, W);
-      const Vector6 adW = ad_dual_apply(X, dW);
-      d2W_out = Ad_inv_transpose_apply(C, d2W - 2.0 * q1 * adW + q1 * q1 * ad_dual_apply(X, aW) - q2 * aW);
+    switch (model.screw_kind[k]) {
+      case ScrewKind::rotation:
+        joint_and_transport<ScrewKind::rotation>(model, data, k, X, dq, d2q, order, W_out, dW_out, d2W_out);
+        break;
+      case ScrewKind::translation:
+        joint_and_transport<ScrewKind::translation>(model, data, k, X, dq, d2q, order, W_out, dW_out, d2W_out);
+        break;
+      default:
+        joint_and_transport<ScrewKind::general>(model, data, k, X, dq, d2q, order, W_out, dW_out, d2W_out);
+        break;
     }
-    if (order >= 1) dW_out = Ad_inv_transpose_apply(C, dW - q1 * ad_dual_apply(X, W));
-    W_out = Ad_inv_transpose_apply(C, W);
   }
 }
 

@@ -3,11 +3,30 @@
 namespace seapkm {
 
 void terminal_jacobian(const ChainModel& model, ChainData& data) noexcept {
-  // G = C_n^-1 C_k, walked from the tip to the base
-  Pose G;
-  for (int k = model.n - 1; k >= 0; --k) {
-    data.J.col(k) = Ad_apply(G, model.X[k]);
-    G = G * data.C_rel[k].inverse();
+  // J_k = Ad_{C_n^-1 C_k} X_k = Ad_{C_n}^-1 (Ad_{C_k} X_k): the world screw of joint k from the
+  // world poses of the forward kinematics, then expressed in the terminal frame n. For a screw
+  // through the body origin, X = (e; 0), the world screw is (w; r_k x w) with w = R_k e, so
+  // J_k = (R_n^T w; R_n^T ((r_k - r_n) x w)); no pose products or inverses are formed.
+  const int n = model.n;
+  const Pose& C_n = data.C[n - 1];
+  data.J.col(n - 1) = model.X[n - 1];
+  for (int k = n - 2; k >= 0; --k) {
+    const Pose& C_k = data.C[k];
+    const Vector6& X = model.X[k];
+    Vector3 w, m;  // angular part and moment about the terminal origin, world axes
+    if (model.screw_kind[k] == ScrewKind::rotation) {
+      w.noalias() = C_k.R * X.head<3>();
+      m = (C_k.r - C_n.r).cross(w);
+    } else if (model.screw_kind[k] == ScrewKind::translation) {
+      w.setZero();
+      m.noalias() = C_k.R * X.tail<3>();
+    } else {
+      w.noalias() = C_k.R * X.head<3>();
+      m.noalias() = C_k.R * X.tail<3>();
+      m += (C_k.r - C_n.r).cross(w);
+    }
+    data.J.col(k).head<3>().noalias() = C_n.R.transpose() * w;
+    data.J.col(k).tail<3>().noalias() = C_n.R.transpose() * m;
   }
 }
 

@@ -10,7 +10,9 @@ namespace seapkm {
 namespace {
 
 double wrap_near(double angle, double near) noexcept {
-  return near + std::remainder(angle - near, 2.0 * M_PI);
+  // remainder(d, 2 pi) is d itself for |d| < pi (the usual case of a warm start): skip the call
+  const double d = angle - near;
+  return near + (std::abs(d) < M_PI ? d : std::remainder(d, 2.0 * M_PI));
 }
 
 // Subproblem 1: angle about unit axis e that turns p into q (components along e ignored).

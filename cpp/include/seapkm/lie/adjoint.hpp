@@ -41,7 +41,7 @@ inline Matrix6 ad(const Vector6& X) noexcept {
 inline Matrix6 ad_dual(const Vector6& X) noexcept { return ad(X).transpose(); }
 
 // Ad_C X
-inline Vector6 Ad_apply(const Pose& C, const Vector6& X) noexcept {
+SEAPKM_HOT_INLINE Vector6 Ad_apply(const Pose& C, const Vector6& X) noexcept {
   Vector6 Y;
   const Vector3 w = C.R * X.head<3>();
   Y.head<3>() = w;
@@ -50,7 +50,7 @@ inline Vector6 Ad_apply(const Pose& C, const Vector6& X) noexcept {
 }
 
 // Ad_C^-1 X
-inline Vector6 Ad_inv_apply(const Pose& C, const Vector6& X) noexcept {
+SEAPKM_HOT_INLINE Vector6 Ad_inv_apply(const Pose& C, const Vector6& X) noexcept {
   Vector6 Y;
   Y.head<3>() = C.R.transpose() * X.head<3>();
   Y.tail<3>() = C.R.transpose() * (X.tail<3>() - C.r.cross(X.head<3>()));
@@ -58,7 +58,7 @@ inline Vector6 Ad_inv_apply(const Pose& C, const Vector6& X) noexcept {
 }
 
 // Ad_C^T W: a wrench given in the parent frame, expressed in frame C.
-inline Vector6 Ad_transpose_apply(const Pose& C, const Vector6& W) noexcept {
+SEAPKM_HOT_INLINE Vector6 Ad_transpose_apply(const Pose& C, const Vector6& W) noexcept {
   Vector6 Y;
   Y.head<3>() = C.R.transpose() * (W.head<3>() - C.r.cross(W.tail<3>()));
   Y.tail<3>() = C.R.transpose() * W.tail<3>();
@@ -66,7 +66,7 @@ inline Vector6 Ad_transpose_apply(const Pose& C, const Vector6& W) noexcept {
 }
 
 // Ad_C^-T W: a wrench given in frame C, expressed in the parent frame.
-inline Vector6 Ad_inv_transpose_apply(const Pose& C, const Vector6& W) noexcept {
+SEAPKM_HOT_INLINE Vector6 Ad_inv_transpose_apply(const Pose& C, const Vector6& W) noexcept {
   Vector6 Y;
   const Vector3 f = C.R * W.tail<3>();
   Y.head<3>() = C.R * W.head<3>() + C.r.cross(f);
@@ -75,7 +75,7 @@ inline Vector6 Ad_inv_transpose_apply(const Pose& C, const Vector6& W) noexcept 
 }
 
 // ad_X Y (Lie bracket of twists)
-inline Vector6 ad_apply(const Vector6& X, const Vector6& Y) noexcept {
+SEAPKM_HOT_INLINE Vector6 ad_apply(const Vector6& X, const Vector6& Y) noexcept {
   Vector6 Z;
   Z.head<3>() = X.head<3>().cross(Y.head<3>());
   Z.tail<3>() = X.tail<3>().cross(Y.head<3>()) + X.head<3>().cross(Y.tail<3>());
@@ -83,11 +83,68 @@ inline Vector6 ad_apply(const Vector6& X, const Vector6& Y) noexcept {
 }
 
 // ad_X^T W (dual action on a wrench)
-inline Vector6 ad_dual_apply(const Vector6& X, const Vector6& W) noexcept {
+SEAPKM_HOT_INLINE Vector6 ad_dual_apply(const Vector6& X, const Vector6& W) noexcept {
   Vector6 Z;
   Z.head<3>() = -X.head<3>().cross(W.head<3>()) - X.tail<3>().cross(W.tail<3>());
   Z.tail<3>() = -X.head<3>().cross(W.tail<3>());
   return Z;
+}
+
+// Sparse screws. The model's body frames are world-aligned at home with the origin on the joint
+// axis, so a revolute joint's body-fixed screw is X = (e; 0) and a prismatic joint's X = (0; e)
+// (only a tip frame off the axis gives a general X). The recursions dispatch on the kind and
+// skip the zero half: ad_X Y = (e x w; e x v) or (0; e x w), ad*_X W = (-e x t; -e x f) or
+// (-e x f; 0) -- the same values as the general forms (whose extra terms are exact zeros).
+enum class ScrewKind : char { general, rotation, translation };
+
+template <ScrewKind K>
+SEAPKM_HOT_INLINE Vector6 ad_screw(const Vector6& X, const Vector6& Y) noexcept {
+  if constexpr (K == ScrewKind::rotation) {
+    Vector6 Z;
+    Z.head<3>() = X.head<3>().cross(Y.head<3>());
+    Z.tail<3>() = X.head<3>().cross(Y.tail<3>());
+    return Z;
+  } else if constexpr (K == ScrewKind::translation) {
+    Vector6 Z;
+    Z.head<3>().setZero();
+    Z.tail<3>() = X.tail<3>().cross(Y.head<3>());
+    return Z;
+  } else {
+    return ad_apply(X, Y);
+  }
+}
+
+template <ScrewKind K>
+SEAPKM_HOT_INLINE Vector6 ad_dual_screw(const Vector6& X, const Vector6& W) noexcept {
+  if constexpr (K == ScrewKind::rotation) {
+    Vector6 Z;
+    Z.head<3>() = W.head<3>().cross(X.head<3>());
+    Z.tail<3>() = W.tail<3>().cross(X.head<3>());
+    return Z;
+  } else if constexpr (K == ScrewKind::translation) {
+    Vector6 Z;
+    Z.head<3>() = W.tail<3>().cross(X.tail<3>());
+    Z.tail<3>().setZero();
+    return Z;
+  } else {
+    return ad_dual_apply(X, W);
+  }
+}
+
+// X . W (the joint force of a wrench)
+template <ScrewKind K>
+SEAPKM_HOT_INLINE double screw_dot(const Vector6& X, const Vector6& W) noexcept {
+  if constexpr (K == ScrewKind::rotation) return X.head<3>().dot(W.head<3>());
+  else if constexpr (K == ScrewKind::translation) return X.tail<3>().dot(W.tail<3>());
+  else return X.dot(W);
+}
+
+// V += X q
+template <ScrewKind K>
+SEAPKM_HOT_INLINE void add_screw(Vector6& V, const Vector6& X, double q) noexcept {
+  if constexpr (K == ScrewKind::rotation) V.head<3>() += X.head<3>() * q;
+  else if constexpr (K == ScrewKind::translation) V.tail<3>() += X.tail<3>() * q;
+  else V += X * q;
 }
 
 }  // namespace seapkm

@@ -44,7 +44,7 @@ struct SpatialInertia {
   }
 
   // M V without forming the matrix: (Theta w + m d x v; m (v - d x w)).
-  Vector6 apply(const Vector6& V) const noexcept {
+  SEAPKM_HOT_INLINE Vector6 apply(const Vector6& V) const noexcept {
     Vector6 W;
     const Vector3 w = V.head<3>();
     const Vector3 v = V.tail<3>();

@@ -6,6 +6,14 @@
 #include <utility>
 #include <Eigen/Geometry>
 
+// Small hot helpers (a few cross products or 3x3 products) that GCC would otherwise call out of
+// line: forced inline, so the recursions keep their operands in registers.
+#if defined(__GNUC__) || defined(__clang__)
+#define SEAPKM_HOT_INLINE inline __attribute__((always_inline))
+#else
+#define SEAPKM_HOT_INLINE inline
+#endif
+
 namespace seapkm {
 
 using Vector3 = Eigen::Vector3d;

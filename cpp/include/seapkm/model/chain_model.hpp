@@ -46,6 +46,7 @@ class ChainModel {
   std::vector<Pose> B;                     // [n] A_{k-1}^-1 A_k (A_{-1} = identity), constant
   std::vector<Vector6> X;                  // [n] joint screws, body-fixed: Ad_{A_k}^-1 Y_k
   std::vector<char> B_is_translation;      // [n] B_k has identity rotation (all but a tip frame)
+  std::vector<ScrewKind> screw_kind;       // [n] sparsity of X_k: (e; 0), (0; e) or general (a tip frame)
   std::vector<SpatialInertia> M;           // [n] body inertia in the body frame
   std::vector<double> lower, upper;        // [n] joint limits
   std::vector<JointSpec> joint_specs;      // [n] as given (axis normalised)
