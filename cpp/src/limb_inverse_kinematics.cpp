@@ -24,6 +24,48 @@ PkmStatus fail(PkmData& data, PkmStatus status, int l, int joint, double value) 
   return status;
 }
 
+// Inverse of a 3 x 3 matrix [c0 c1 c2] by cofactors: rows c1 x c2, c2 x c0, c0 x c1 over det.
+bool inverse3(const Matrix3& M, Matrix3& Minv) noexcept {
+  const Vector3 r0 = M.col(1).cross(M.col(2)), r1 = M.col(2).cross(M.col(0)), r2 = M.col(0).cross(M.col(1));
+  const double det = M.col(0).dot(r0);
+  if (!(det != 0.0) || !std::isfinite(det)) return false;
+  const double inv = 1.0 / det;
+  Minv.row(0) = r0.transpose() * inv;
+  Minv.row(1) = r1.transpose() * inv;
+  Minv.row(2) = r2.transpose() * inv;
+  return true;
+}
+
+// Inverse of a U-P-S limb's terminal Jacobian by its block structure. About the S centre s (the
+// moment v' = v - s x w), the three S columns are (w; 0) and the P column (0; d):
+//   J' = [[W_U, 0, W_S], [V'_U, d, 0]],  J' = T J with T = [[I, 0], [-skew(s), I]],
+// so x_UP = P (y_v - s x y_w) with P = [V'_U d]^-1 and x_S = Q (y_w - W_U x_U) with Q = W_S^-1:
+//   J^-1 = [[-P S, P], [Q + K S, -K]],  S = skew(s), K = Q W_U P_{0:2}.
+// Two 3 x 3 inverses instead of a 6 x 6 elimination. Returns false (caller falls back to the
+// general inverse) if the columns do not have that structure to rounding, or a block is singular.
+bool ups_jacobian_inverse(const Matrix6& J, const Vector3& s, Matrix6& J_inv) noexcept {
+  const double tol = 1e-12 * (1.0 + s.norm());
+  if (J.col(2).head<3>().cwiseAbs().maxCoeff() > tol) return false;
+  for (int k = 3; k < 6; ++k) {
+    const Vector3 w = J.col(k).head<3>();
+    if ((J.col(k).tail<3>() - s.cross(w)).cwiseAbs().maxCoeff() > tol * (1.0 + w.norm())) return false;
+  }
+  Matrix3 M, W_S, P, Q;
+  M.col(0) = J.col(0).tail<3>() - s.cross(J.col(0).head<3>());
+  M.col(1) = J.col(1).tail<3>() - s.cross(J.col(1).head<3>());
+  M.col(2) = J.col(2).tail<3>();
+  W_S = J.block<3, 3>(0, 3);
+  if (!inverse3(M, P) || !inverse3(W_S, Q)) return false;
+  const Matrix3 K = Q * (J.block<3, 2>(0, 0) * P.topRows<2>());
+  const Matrix3 S = skew(s);
+  J_inv.topLeftCorner<3, 3>().noalias() = -P * S;
+  J_inv.topRightCorner<3, 3>() = P;
+  J_inv.bottomLeftCorner<3, 3>() = Q;
+  J_inv.bottomLeftCorner<3, 3>().noalias() += K * S;
+  J_inv.bottomRightCorner<3, 3>() = -K;
+  return J_inv.allFinite();
+}
+
 }  // namespace
 
 PkmStatus limb_position_ik(const PkmModel& model, PkmData& data, int l, const PkmOptions& options) noexcept {
@@ -93,9 +135,12 @@ PkmStatus limb_derivative_ik(const PkmModel& model, PkmData& data, int l, const 
   // one inverse serves every order here and the wrench projections of the dynamics; it also gives
   // the exact 1-norm condition number (cheaper than an LU's estimate)
   Matrix6& J_inv = data.limb_J_inv[l];
-  const double cond = inverse6(J, J_inv) ? J.cwiseAbs().colwise().sum().maxCoeff() *
-                                               J_inv.cwiseAbs().colwise().sum().maxCoeff()
-                                         : INFINITY;
+  // U-P-S limbs: by the block structure of J (the general elimination if that does not apply)
+  const bool inverted = (model.ups[l].valid && ups_jacobian_inverse(J, model.ups[l].platform_point, J_inv)) ||
+                        inverse6(J, J_inv);
+  const double cond = inverted ? J.cwiseAbs().colwise().sum().maxCoeff() *
+                                     J_inv.cwiseAbs().colwise().sum().maxCoeff()
+                               : INFINITY;
   data.limb_condition[l] = cond;
   if (!(cond <= options.max_condition)) return fail(data, PkmStatus::limb_singular, l, -1, cond);
 
