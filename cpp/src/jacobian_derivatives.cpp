@@ -57,6 +57,23 @@ void jacobian_derivative_order(const ChainModel& model, ChainData& data, const C
   Vector6 T = Vector6::Zero();  // suffix sum of this order, over j > k
   for (int k = model.n - 1; k >= 0; --k) {
     const Vector6 J = data.J.col(k);
+    if (k == model.n - 1) {
+      // the terminal joint's column is constant in the terminal frame (its suffix sums are zero)
+      if (order == 1) {
+        data.S[k].setZero();
+        data.dJ.col(k).setZero();
+        T = J * dq[k];
+      } else if (order == 2) {
+        data.dS[k].setZero();
+        data.d2J.col(k).setZero();
+        T = J * d2q[k];
+      } else {
+        data.d2S[k].setZero();
+        data.d3J.col(k).setZero();
+        T = J * d3q[k];
+      }
+      continue;
+    }
     if (order == 1) {
       data.S[k] = T;
       const Vector6 dJ = ad_apply(J, T);

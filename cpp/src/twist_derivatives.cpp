@@ -12,8 +12,13 @@ struct TwistState {
 template <ScrewKind K>
 inline void twist_step(const Vector6& X, const Pose& C, double q1, double q2, double q3, double q4, int order,
                        ChainData& data, int k, TwistState& s) noexcept {
+  // the ground (k = 0) is at rest: its V, d2V, d3V are zero (dV carries gravity)
+  const bool base = k == 0;
   Vector6& V = data.V[k];
-  V = Ad_inv_apply(C, s.V);
+  if (base)
+    V.setZero();
+  else
+    V = Ad_inv_apply(C, s.V);
   add_screw<K>(V, X, q1);
   if (order >= 1) {
     Vector6& dV = data.dV[k];
@@ -22,12 +27,12 @@ inline void twist_step(const Vector6& X, const Pose& C, double q1, double q2, do
     add_screw<K>(dV, X, q2);
     if (order >= 2) {
       Vector6& d2V = data.d2V[k];
-      const Vector6 Ad_d2V_prev = Ad_inv_apply(C, s.d2V);
+      const Vector6 Ad_d2V_prev = base ? Vector6::Zero().eval() : Ad_inv_apply(C, s.d2V);
       d2V = Ad_d2V_prev - ad_screw<K>(X, q2 * V + 2.0 * q1 * dV + q1 * q1 * aV);
       add_screw<K>(d2V, X, q3);
       if (order >= 3) {
         Vector6& d3V = data.d3V[k];
-        d3V = Ad_inv_apply(C, s.d3V) - q1 * ad_screw<K>(X, Ad_d2V_prev) -
+        d3V = (base ? Vector6::Zero().eval() : Ad_inv_apply(C, s.d3V)) - q1 * ad_screw<K>(X, Ad_d2V_prev) -
               ad_screw<K>(X, q3 * V + 3.0 * q2 * dV + 2.0 * q1 * d2V + ad_screw<K>(X, q1 * q1 * dV + 2.0 * q1 * q2 * V));
         add_screw<K>(d3V, X, q4);
         s.d3V = d3V;
