@@ -4,7 +4,9 @@
 
 Per model (the Recupera torso 6-UPS and a seeded random 6-UPS), on 10^4 samples of a trajectory:
   seapkm_u_ns, seapkm_full_ns, finite_difference_full_ns   C++ (benchmarks/bench_seapkm.cpp),
-      single thread, median over blocks of 64 samples after a warm-up pass
+      single thread, median over blocks of 64 samples after a warm-up pass (portable x86-64 build)
+  seapkm_u_native_ns, seapkm_full_native_ns   the same, built with -DSEAPKM_NATIVE=ON
+      (-march=native; skipped with --no-native or if that build fails)
   python_batch_ns_per_sample   seapkm.Solver.solve_task_batch over the 10^4 samples, median of 7
       (thread CPU time, so that other processes on a shared machine do not inflate it)
   pinocchio_full_ns            each limb a Pinocchio model fed with seapkm's limb IK (q..d3q):
@@ -85,9 +87,9 @@ def samples(traj):
 # ------------------------------------------------------------------------------------------------
 # the C++ benchmark
 
-def build_cpp(build_dir: str) -> str:
+def build_cpp(build_dir: str, native: bool = False) -> str:
     cfg = ["cmake", "-S", ROOT, "-B", build_dir, "-DCMAKE_BUILD_TYPE=Release", "-DSEAPKM_BUILD_BENCHMARKS=ON",
-           f"-DPython_EXECUTABLE={sys.executable}"]
+           f"-DPython_EXECUTABLE={sys.executable}", f"-DSEAPKM_NATIVE={'ON' if native else 'OFF'}"]
     subprocess.run(cfg, check=True, stdout=subprocess.DEVNULL)
     subprocess.run(["cmake", "--build", build_dir, "-j2", "--target", "seapkm_bench"], check=True,
                    stdout=subprocess.DEVNULL)
@@ -218,12 +220,17 @@ def rel(a, ref):
 
 # ------------------------------------------------------------------------------------------------
 
-def bench_model(name, model, traj, exe, work, quick):
+def bench_model(name, model, traj, exe, work, quick, exe_native=None):
     t, x = samples(traj)
     entry = {"cpu": cpu_model(), "model": name, "samples": len(t), "sample_step_s": float(t[1] - t[0])}
     cpp = run_cpp(exe, model, t, x, work, 0.3 if quick else 2.0)
     entry.update({k: cpp[k] for k in ("seapkm_u_ns", "seapkm_full_ns", "finite_difference_full_ns")})
     entry["seapkm_full_single_p99_ns"] = cpp["seapkm_full_single_p99_ns"]
+    if exe_native:
+        # the same C++ benchmark built with -DSEAPKM_NATIVE=ON (-march=native: AVX2/FMA here)
+        nat = run_cpp(exe_native, model, t, x, work, 0.3 if quick else 2.0)
+        entry["seapkm_u_native_ns"] = nat["seapkm_u_ns"]
+        entry["seapkm_full_native_ns"] = nat["seapkm_full_ns"]
 
     solver = seapkm.Solver(model)
     times = []
@@ -252,6 +259,7 @@ def bench_model(name, model, traj, exe, work, quick):
 
 def print_table(results):
     cols = [("model", "model", "{}"), ("seapkm_u_ns", "u [us]", "{:.2f}"), ("seapkm_full_ns", "full [us]", "{:.2f}"),
+            ("seapkm_full_native_ns", "full native [us]", "{:.2f}"),
             ("python_batch_ns_per_sample", "py batch [us]", "{:.2f}"),
             ("finite_difference_full_ns", "FD [us]", "{:.2f}"), ("pinocchio_full_ns", "pinocchio [us]", "{:.1f}"),
             ("speedup_vs_pinocchio", "x pin", "{:.1f}"), ("pinocchio_du_rel_err", "pin du err", "{:.1e}"),
@@ -262,7 +270,10 @@ def print_table(results):
     for r in results:
         row = []
         for key, _, fmt in cols:
-            v = r[key]
+            v = r.get(key)
+            if v is None:
+                row.append("-")
+                continue
             row.append(fmt.format(v / 1000.0 if key.endswith("_ns") or key.endswith("per_sample") else v))
         rows.append(row)
     widths = [max(len(h), *(len(row[i]) for row in rows)) for i, (_, h, _) in enumerate(cols)]
@@ -277,11 +288,19 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default=os.path.join(ROOT, "benchmarks", "results.json"))
     ap.add_argument("--build-dir", default=os.path.join(ROOT, "build", "bench"))
     ap.add_argument("--quick", action="store_true", help="fewer repetitions (a smoke run)")
+    ap.add_argument("--no-native", action="store_true",
+                    help="skip the second C++ build with -DSEAPKM_NATIVE=ON (-march=native)")
     args = ap.parse_args(argv)
     exe = build_cpp(args.build_dir)
+    exe_native = None
+    if not args.no_native:
+        try:
+            exe_native = build_cpp(args.build_dir + "-native", native=True)
+        except subprocess.CalledProcessError as e:  # e.g. a compiler without -march=native
+            print(f"native build failed ({e}); portable figures only", file=sys.stderr)
     work = os.path.join(args.build_dir, "data")
     os.makedirs(work, exist_ok=True)
-    results = [bench_model(*make(), exe, work, args.quick) for make in (torso, random_ups)]
+    results = [bench_model(*make(), exe, work, args.quick, exe_native) for make in (torso, random_ups)]
     with open(args.out, "w", encoding="utf-8") as f:
         json.dump(results, f, indent=2)
         f.write("\n")
