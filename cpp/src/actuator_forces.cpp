@@ -122,14 +122,30 @@ PkmStatus actuator_forces_u(const PkmModel& model, PkmData& data, const PkmOptio
   return actuator_forces_impl<0>(model, data, options);
 }
 
-PkmStatus solve_task_sample(const PkmModel& model, PkmData& data, const TaskDerivatives& x,
-                            const PkmOptions& options) noexcept {
+namespace {
+
+// platform motion from task coordinates, then the actuator forces to the given order
+template <int Order>
+PkmStatus solve_task_impl(const PkmModel& model, PkmData& data, const TaskDerivatives& x,
+                          const PkmOptions& options) noexcept {
   if (!x.allFinite()) {
     data.status = PkmStatus::non_finite_input;
     return data.status;
   }
   platform_motion(model, data, x);
-  return actuator_forces(model, data, options);
+  return actuator_forces_impl<Order>(model, data, options);
+}
+
+}  // namespace
+
+PkmStatus solve_task_sample(const PkmModel& model, PkmData& data, const TaskDerivatives& x,
+                            const PkmOptions& options) noexcept {
+  return solve_task_impl<2>(model, data, x, options);
+}
+
+PkmStatus solve_task_sample_u(const PkmModel& model, PkmData& data, const TaskDerivatives& x,
+                              const PkmOptions& options) noexcept {
+  return solve_task_impl<0>(model, data, x, options);
 }
 
 PkmStatus solve_pose_sample(const PkmModel& model, PkmData& data, const Pose& C_p, const Vector6& V_p,
@@ -141,20 +157,6 @@ PkmStatus solve_pose_sample(const PkmModel& model, PkmData& data, const Pose& C_
   data.d2V_p = d2V_p;
   data.d3V_p = d3V_p;
   return actuator_forces(model, data, options);
-}
-
-}  // namespace seapkm
-
-namespace seapkm {
-
-PkmStatus solve_task_sample_u(const PkmModel& model, PkmData& data, const TaskDerivatives& x,
-                              const PkmOptions& options) noexcept {
-  if (!x.allFinite()) {
-    data.status = PkmStatus::non_finite_input;
-    return data.status;
-  }
-  platform_motion(model, data, x);
-  return actuator_forces_u(model, data, options);
 }
 
 }  // namespace seapkm

@@ -2,21 +2,6 @@
 
 namespace seapkm {
 
-namespace {
-
-// R of exp(hat(X) q) for X = (e; 0): the rotation of exp_revolute, whose translation is then zero.
-SEAPKM_HOT_INLINE Matrix3 axis_rotation_matrix(const Vector3& e, double q) noexcept {
-  const double s = std::sin(q), c = std::cos(q), t = 1.0 - c;
-  const double x = e.x(), y = e.y(), z = e.z();
-  Matrix3 R;
-  R << c + t * x * x, t * x * y - s * z, t * x * z + s * y,  //
-      t * x * y + s * z, c + t * y * y, t * y * z - s * x,   //
-      t * x * z - s * y, t * y * z + s * x, c + t * z * z;
-  return R;
-}
-
-}  // namespace
-
 Pose joint_motion(const ChainModel& model, int k, double q) noexcept {
   return model.type[k] == JointType::revolute ? exp_revolute(model.X[k], q) : exp_prismatic(model.X[k], q);
 }
@@ -27,7 +12,7 @@ void forward_kinematics(const ChainModel& model, ChainData& data, const ConstVec
     // B_k is a pure translation except for the tip frame (body frames have world orientation);
     // a screw through the body origin, X = (e; 0), is a pure rotation
     if (model.B_is_translation[k] && model.screw_kind[k] == ScrewKind::rotation) {
-      C_rel.R = axis_rotation_matrix(model.X[k].head<3>(), q[k]);
+      C_rel.R = axis_rotation(model.X[k].head<3>(), q[k]);
       C_rel.r = model.B[k].r;
     } else if (model.B_is_translation[k] && model.screw_kind[k] == ScrewKind::translation) {
       C_rel.R.setIdentity();

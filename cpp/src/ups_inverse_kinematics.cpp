@@ -44,13 +44,6 @@ int two_axis_rotation(const Vector3& e1, const Vector3& e2, const Vector3& p, co
   return 2;
 }
 
-// Rotation by t about the unit axis e (Rodrigues, written out).
-Matrix3 axis_rotation(const Vector3& e, double t) noexcept {
-  Vector6 X;
-  X << e, Vector3::Zero();
-  return exp_revolute(X, t).R;
-}
-
 // exp(-e t) v: a vector turned back by t about the unit axis e, without forming the matrix.
 Vector3 rotate_back(const Vector3& e, double t, const Vector3& v) noexcept {
   const double s = std::sin(t), c = std::cos(t);

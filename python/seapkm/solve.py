@@ -163,9 +163,8 @@ class Solver:
 
 def _check_task(x, single=False) -> np.ndarray:
     a = np.asarray(x, dtype=float)
-    want = (5, 6) if single else None
     if single:
-        if a.shape != want:
+        if a.shape != (5, 6):
             raise ValueError(f"x: expected shape (5, 6) (x and 4 derivatives of 6 task coordinates), got {a.shape}")
     elif a.ndim != 3 or a.shape[1:] != (5, 6):
         raise ValueError(f"x: expected shape (N, 5, 6), got {a.shape}")

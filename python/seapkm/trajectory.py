@@ -90,7 +90,6 @@ class PointToPoint(Trajectory):
     kind = "point-to-point"
 
     def __init__(self, waypoints, durations, rate, duration=None):
-        w = np.asarray(waypoints, dtype=object)
         if not isinstance(waypoints, (list, tuple, np.ndarray)) or len(waypoints) < 2:
             fail("waypoints", "expected a list of at least 2 waypoints of 6 task coordinates")
         self.waypoints = np.array([as_vector(p, 6, f"waypoints[{i}]") for i, p in enumerate(waypoints)])
@@ -103,7 +102,6 @@ class PointToPoint(Trajectory):
         total = float(self.durations.sum())
         self.duration = total if duration is None else as_number(duration, "duration", positive=True)
         self.starts = np.concatenate([[0.0], np.cumsum(self.durations)])
-        del w
 
     def derivatives(self, t) -> np.ndarray:
         t = np.atleast_1d(np.asarray(t, dtype=float))

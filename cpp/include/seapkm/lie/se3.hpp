@@ -137,18 +137,24 @@ inline Vector6 log_se3(const Pose& C) noexcept {
   return X;
 }
 
-// exp(hat(X) q) of a revolute joint screw X = (e; eta) with unit axis e.
-// R = cos q I + sin q E + (1 - cos q) e e^T (= I + sin q E + (1 - cos q) E^2, written out),
-// r = (I - R) (e x eta) + e (e . eta) q.
-inline Pose exp_revolute(const Vector6& X, double q) noexcept {
-  const Vector3 e = X.head<3>();
-  const Vector3 eta = X.tail<3>();
+// Rotation by q about the unit axis e:
+// R = cos q I + sin q E + (1 - cos q) e e^T (= I + sin q E + (1 - cos q) E^2, written out).
+SEAPKM_HOT_INLINE Matrix3 axis_rotation(const Vector3& e, double q) noexcept {
   const double s = std::sin(q), c = std::cos(q), t = 1.0 - c;
   const double x = e.x(), y = e.y(), z = e.z();
   Matrix3 R;
   R << c + t * x * x, t * x * y - s * z, t * x * z + s * y,  //
       t * x * y + s * z, c + t * y * y, t * y * z - s * x,   //
       t * x * z - s * y, t * y * z + s * x, c + t * z * z;
+  return R;
+}
+
+// exp(hat(X) q) of a revolute joint screw X = (e; eta) with unit axis e:
+// R = axis_rotation(e, q), r = (I - R) (e x eta) + e (e . eta) q.
+inline Pose exp_revolute(const Vector6& X, double q) noexcept {
+  const Vector3 e = X.head<3>();
+  const Vector3 eta = X.tail<3>();
+  const Matrix3 R = axis_rotation(e, q);
   const Vector3 n = e.cross(eta);
   const Vector3 r = n - R * n + e * (e.dot(eta) * q);
   return Pose(R, r);
