@@ -33,6 +33,7 @@ add_library(seapkm STATIC
   cpp/src/jacobian_derivatives.cpp
   cpp/src/inverse_dynamics_dt.cpp
   cpp/src/pkm_model.cpp
+  cpp/src/pkm_topology.cpp
   cpp/src/platform_motion.cpp
   cpp/src/ups_inverse_kinematics.cpp
   cpp/src/limb_inverse_kinematics.cpp

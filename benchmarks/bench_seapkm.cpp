@@ -11,7 +11,7 @@
 // scheduler preempting the process on a shared machine). Prints one JSON object on stdout.
 //
 //   seapkm_bench MODEL.txt SAMPLES.txt [--min-seconds S] [--dump OUT.bin]
-// --dump writes u, du, d2u, tau (N x 24 doubles, native byte order) of the full route.
+// --dump writes u, du, d2u, tau (N x 4 n_a doubles, native byte order) of the full route.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -105,7 +105,8 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "sample %zu: %s\n", i, to_string(data.status));
         return 1;
       }
-      for (const Vector6* v : {&data.u, &data.du, &data.d2u, &data.tau}) out.insert(out.end(), v->data(), v->data() + 6);
+      for (const ActuatorVector* v : {&data.u, &data.du, &data.d2u, &data.tau})
+        out.insert(out.end(), v->data(), v->data() + v->size());
     }
     if (dump) {
       FILE* f = std::fopen(dump, "wb");
@@ -121,15 +122,16 @@ int main(int argc, char** argv) {
     // finite differences: u of sample i is computed when i is reached; du, d2u of sample i - 2
     // follow from u of samples i - 4 .. i (uniform step h), then the SEA outputs of sample i - 2
     const double h = s.t.size() > 1 ? s.t[1] - s.t[0] : 1.0;
-    Vector6 ring[5];
-    for (Vector6& r : ring) r.setZero();
-    Vector6 du_fd = Vector6::Zero(), d2u_fd = Vector6::Zero(), tau_fd = Vector6::Zero();
-    const Vector6 compliance = model.stiffness.cwiseInverse();
+    const int na = model.n_actuators;
+    ActuatorVector ring[5];
+    for (ActuatorVector& r : ring) r.setZero(na);
+    ActuatorVector du_fd = ActuatorVector::Zero(na), d2u_fd = ActuatorVector::Zero(na), tau_fd = ActuatorVector::Zero(na);
+    const ActuatorVector compliance = model.stiffness.cwiseInverse();
     auto finite_difference = [&](size_t i) {
       failures += solve_task_sample_u(model, data, s.x[i], options) != PkmStatus::ok;
       ring[i % 5] = data.u;
       if (i < 4) return;
-      const Vector6 &um2 = ring[(i - 4) % 5], &um1 = ring[(i - 3) % 5], &u0 = ring[(i - 2) % 5],
+      const ActuatorVector &um2 = ring[(i - 4) % 5], &um1 = ring[(i - 3) % 5], &u0 = ring[(i - 2) % 5],
                     &up1 = ring[(i - 1) % 5], &up2 = ring[i % 5];
       du_fd = (um2 - 8.0 * um1 + 8.0 * up1 - up2) / (12.0 * h);
       d2u_fd = (-um2 + 16.0 * um1 - 30.0 * u0 + 16.0 * up1 - up2) / (12.0 * h * h);

@@ -16,6 +16,8 @@ const char* to_string(PkmStatus status) noexcept {
     case PkmStatus::joint_limit: return "joint limit exceeded";
     case PkmStatus::limb_singular: return "limb Jacobian near singular";
     case PkmStatus::actuation_singular: return "actuator matrix near singular (actuation singularity)";
+    case PkmStatus::inconsistent_motion: return "the limb cannot follow the commanded platform motion";
+    case PkmStatus::task_singular: return "task coordinates singular at this pose (b = +-90 deg)";
   }
   return "unknown";
 }
@@ -38,11 +40,98 @@ void platform_wrench(const PkmModel& model, PkmData& data) noexcept {
 
 namespace {
 
+// 1-norm condition number of a delta x delta matrix M, and its inverse, by the fixed-size 6 x 6
+// inverse of M padded with the identity (block diagonal: the top-left block of the inverse is M^-1).
+double small_inverse(const TaskActuatorMatrix& M, Matrix6& M_inv) noexcept {
+  const int n = static_cast<int>(M.rows());
+  Matrix6 P = Matrix6::Identity();
+  P.topLeftCorner(n, n) = M;
+  if (!inverse6(P, M_inv)) return INFINITY;
+  return M.cwiseAbs().colwise().sum().maxCoeff() *
+         M_inv.topLeftCorner(n, n).cwiseAbs().colwise().sum().maxCoeff();
+}
+
+// u, du, d2u from the task-space equations J_IK^T u = b (docs/theory.md section 9): the unique
+// solution, or the weighted minimum-norm one u = W^-1 J_IK lambda, (J_IK^T W^-1 J_IK) lambda = b,
+// with du and d2u the exact time derivatives of that formula.
+template <int Order>
+PkmStatus task_space_actuator_forces(const PkmModel& model, PkmData& data, const PkmOptions& options) noexcept {
+  const int nt = model.task_dof;
+  // project the twist-space quantities with H and its derivatives (H^T a_i = column i of J_IK^T)
+  const auto Ht = data.H.transpose();
+  data.JIK_T.noalias() = Ht * data.A;
+  data.b_task.noalias() = Ht * data.b;
+  if (Order >= 2) {
+    const auto dHt = data.dH.transpose(), d2Ht = data.d2H.transpose();
+    data.dJIK_T.noalias() = dHt * data.A;
+    data.dJIK_T.noalias() += Ht * data.dA;
+    data.d2JIK_T.noalias() = d2Ht * data.A;
+    data.d2JIK_T.noalias() += 2.0 * (dHt * data.dA);
+    data.d2JIK_T.noalias() += Ht * data.d2A;
+    data.db_task.noalias() = dHt * data.b;
+    data.db_task.noalias() += Ht * data.db;
+    data.d2b_task.noalias() = d2Ht * data.b;
+    data.d2b_task.noalias() += 2.0 * (dHt * data.db);
+    data.d2b_task.noalias() += Ht * data.d2b;
+  }
+  Matrix6 inv;
+  if (!model.redundant) {
+    data.actuation_condition = small_inverse(data.JIK_T, inv);
+    if (!(data.actuation_condition <= options.max_condition)) return PkmStatus::actuation_singular;
+    const auto M_inv = inv.topLeftCorner(nt, nt);
+    data.u.noalias() = M_inv * data.b_task;
+    if (Order >= 2) {
+      TaskVector r = data.db_task;
+      r.noalias() -= data.dJIK_T * data.u;
+      data.du.noalias() = M_inv * r;
+      r = data.d2b_task;
+      r.noalias() -= 2.0 * (data.dJIK_T * data.du);
+      r.noalias() -= data.d2JIK_T * data.u;
+      data.d2u.noalias() = M_inv * r;
+    }
+    return PkmStatus::ok;
+  }
+  // redundant: N = B^T W^-1 B with B = J_IK (n_a x delta)
+  const ActuatorVector w_inv = model.actuator_weights.cwiseInverse();
+  TaskActuatorMatrix BtW = data.JIK_T * w_inv.asDiagonal();  // J_IK^T W^-1
+  TaskActuatorMatrix N;
+  N.noalias() = BtW * data.JIK_T.transpose();
+  data.actuation_condition = small_inverse(N, inv);
+  if (!(data.actuation_condition <= options.max_condition)) return PkmStatus::actuation_singular;
+  const auto N_inv = inv.topLeftCorner(nt, nt);
+  data.lambda.noalias() = N_inv * data.b_task;
+  data.u.noalias() = BtW.transpose() * data.lambda;
+  if (Order >= 2) {
+    const TaskActuatorMatrix dBtW = data.dJIK_T * w_inv.asDiagonal();
+    const TaskActuatorMatrix d2BtW = data.d2JIK_T * w_inv.asDiagonal();
+    TaskActuatorMatrix dN;
+    dN.noalias() = dBtW * data.JIK_T.transpose();
+    dN.noalias() += BtW * data.dJIK_T.transpose();
+    TaskActuatorMatrix d2N;
+    d2N.noalias() = d2BtW * data.JIK_T.transpose();
+    d2N.noalias() += 2.0 * (dBtW * data.dJIK_T.transpose());
+    d2N.noalias() += BtW * data.d2JIK_T.transpose();
+    TaskVector r = data.db_task;
+    r.noalias() -= dN * data.lambda;
+    data.dlambda.noalias() = N_inv * r;
+    data.du.noalias() = dBtW.transpose() * data.lambda;
+    data.du.noalias() += BtW.transpose() * data.dlambda;
+    r = data.d2b_task;
+    r.noalias() -= 2.0 * (dN * data.dlambda);
+    r.noalias() -= d2N * data.lambda;
+    data.d2lambda.noalias() = N_inv * r;
+    data.d2u.noalias() = d2BtW.transpose() * data.lambda;
+    data.d2u.noalias() += 2.0 * (dBtW.transpose() * data.dlambda);
+    data.d2u.noalias() += BtW.transpose() * data.d2lambda;
+  }
+  return PkmStatus::ok;
+}
+
 // Order 2: u, du, d2u and the SEA outputs; order 0: u only (kinematics to accelerations).
 template <int Order>
 PkmStatus actuator_forces_impl(const PkmModel& model, PkmData& data, const PkmOptions& options) noexcept {
   data.status = PkmStatus::ok;
-  data.failed_limb = data.failed_joint = -1;
+  data.failed_limb = data.failed_joint = data.failed_order = -1;
   data.failed_value = 0.0;
   if (!data.C_p.R.allFinite() || !data.C_p.r.allFinite() || !data.V_p.allFinite() || !data.dV_p.allFinite() ||
       !data.d2V_p.allFinite() || !data.d3V_p.allFinite()) {
@@ -65,49 +154,86 @@ PkmStatus actuator_forces_impl(const PkmModel& model, PkmData& data, const PkmOp
     // the outer massless bodies carry nothing and are skipped
     const ChainModel& chain = model.limbs[l];
     ChainData& cd = data.limb[l];
+    const int n = chain.n;
     const int n_full = model.limb_dynamic_bodies[l];
     twist_derivatives_partial(chain, cd, data.dq.col(l), data.d2q.col(l), data.d3q.col(l), data.d4q.col(l),
                               Order + 1, true, n_full);
     inverse_dynamics_backward_free_tip(chain, cd, data.dq.col(l), data.d2q.col(l), TipWrench(), Order, n_full);
 
-    // w = J^-T Q and a = J^-T e_a with their derivatives, by the one inverse of J
-    const Eigen::Map<const Matrix6> dJ(cd.dJ.data()), d2J(cd.d2J.data());
-    const auto J_invT = data.limb_J_inv[l].transpose();
-    const Eigen::Map<const Vector6> Q(cd.Q.data()), dQ(cd.dQ.data()), d2Q(cd.d2Q.data());
+    // w = J^+T Q and a = J^+T e_k with their derivatives, by the one (left) inverse of J; for a
+    // limb of fewer than 6 joints only their projections on the task screws are unique, and those
+    // are what the same formulas give (docs/theory.md section 9)
+    const Matrix6& J_inv = data.limb_J_inv[l];
+    const auto J_invT = J_inv.transpose();
+    const bool square = n == kPlatformDof;
+    const Matrix6& dJ_pad = data.limb_padded[l].dJ;
+    const Matrix6& d2J_pad = data.limb_padded[l].d2J;
+    const Eigen::Map<const Matrix6> dJ(square ? cd.dJ.data() : dJ_pad.data());
+    const Eigen::Map<const Matrix6> d2J(square ? cd.d2J.data() : d2J_pad.data());
+    Vector6 Q, dQ, d2Q;
+    if (square) {
+      Q = Eigen::Map<const Vector6>(cd.Q.data());
+      if (Order >= 2) {
+        dQ = Eigen::Map<const Vector6>(cd.dQ.data());
+        d2Q = Eigen::Map<const Vector6>(cd.d2Q.data());
+      }
+    } else {
+      Q.setZero();
+      Q.head(n) = cd.Q;
+      if (Order >= 2) {
+        dQ.setZero();
+        d2Q.setZero();
+        dQ.head(n) = cd.dQ;
+        d2Q.head(n) = cd.d2Q;
+      }
+    }
     const Vector6 w = J_invT * Q;
-    const Vector6 a = data.limb_J_inv[l].row(model.actuated[l]).transpose();  // J^-T e_a
-    data.A.col(l) = a;
     data.b += w;
     if (Order >= 2) {
       const Vector6 dw = J_invT * (dQ - dJ.transpose() * w);
       const Vector6 d2w = J_invT * (d2Q - 2.0 * (dJ.transpose() * dw) - d2J.transpose() * w);
-      const Vector6 da = -(J_invT * (dJ.transpose() * a));
-      const Vector6 d2a = -(J_invT * (2.0 * (dJ.transpose() * da) + d2J.transpose() * a));
-      data.dA.col(l) = da;
-      data.d2A.col(l) = d2a;
       data.db += dw;
       data.d2b += d2w;
     }
-
-    const int k = model.actuated[l];
-    data.theta[l] = data.q(k, l);
-    data.dtheta[l] = data.dq(k, l);
-    data.d2theta[l] = data.d2q(k, l);
+    for (int i = model.limb_actuator_begin[l]; i < model.limb_actuator_begin[l + 1]; ++i) {
+      const int k = model.actuator_joint[i];
+      const Vector6 a = J_inv.row(k).transpose();  // J^+T e_k
+      data.A.col(i) = a;
+      if (Order >= 2) {
+        const Vector6 da = -(J_invT * (dJ.transpose() * a));
+        const Vector6 d2a = -(J_invT * (2.0 * (dJ.transpose() * da) + d2J.transpose() * a));
+        data.dA.col(i) = da;
+        data.d2A.col(i) = d2a;
+      }
+      data.theta[i] = data.q(k, l);
+      data.dtheta[i] = data.dq(k, l);
+      data.d2theta[i] = data.d2q(k, l);
+    }
   }
 
-  data.A_lu.compute(data.A);
-  data.actuation_condition = 1.0 / data.A_lu.rcond();
-  if (!(data.actuation_condition <= options.max_condition)) {
+  if (model.twist_space_square) {
+    // the hexapod: A u = b in platform-twist space (H invertible drops out)
+    const Eigen::Map<const Matrix6> A(data.A.data()), dA(data.dA.data()), d2A(data.d2A.data());
+    data.A_lu.compute(A);
+    data.actuation_condition = 1.0 / data.A_lu.rcond();
+    if (!(data.actuation_condition <= options.max_condition)) {
+      data.status = PkmStatus::actuation_singular;
+      data.failed_value = data.actuation_condition;
+      return data.status;
+    }
+    const Vector6 u = data.A_lu.solve(data.b);
+    data.u = u;
+    if (Order >= 2) {
+      const Vector6 du = data.A_lu.solve(data.db - dA * u);
+      data.du = du;
+      data.d2u = data.A_lu.solve(data.d2b - 2.0 * dA * du - d2A * u);
+    }
+  } else if (task_space_actuator_forces<Order>(model, data, options) != PkmStatus::ok) {
     data.status = PkmStatus::actuation_singular;
     data.failed_value = data.actuation_condition;
     return data.status;
   }
-  data.u = data.A_lu.solve(data.b);
-  if (Order >= 2) {
-    data.du = data.A_lu.solve(data.db - data.dA * data.u);
-    data.d2u = data.A_lu.solve(data.d2b - 2.0 * data.dA * data.du - data.d2A * data.u);
-    sea_feedforward(model, data);
-  }
+  if (Order >= 2) sea_feedforward(model, data);
   data.warm = true;
   return PkmStatus::ok;
 }
@@ -156,6 +282,16 @@ PkmStatus solve_pose_sample(const PkmModel& model, PkmData& data, const Pose& C_
   data.dV_p = dV_p;
   data.d2V_p = d2V_p;
   data.d3V_p = d3V_p;
+  if (!model.twist_space_square) {
+    data.failed_limb = data.failed_joint = data.failed_order = -1;
+    data.failed_value = 0.0;
+    if (!C_p.R.allFinite() || !C_p.r.allFinite() || !V_p.allFinite() || !dV_p.allFinite() || !d2V_p.allFinite() ||
+        !d3V_p.allFinite()) {
+      data.status = PkmStatus::non_finite_input;
+      return data.status;
+    }
+    if (task_coordinates_from_pose(model, data, options) != PkmStatus::ok) return data.status;
+  }
   return actuator_forces(model, data, options);
 }
 

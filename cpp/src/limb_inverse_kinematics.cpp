@@ -66,6 +66,24 @@ bool ups_jacobian_inverse(const Matrix6& J, const Vector3& s, Matrix6& J_inv) no
   return J_inv.allFinite();
 }
 
+// Left inverse J^+ = (J^T J)^-1 J^T of a 6 x n Jacobian (n < 6) zero-padded to 6 x 6: the unused
+// block of J^T J is set to the identity so one fixed-size inverse serves; rows >= n of J^+ are zero.
+bool left_inverse(const Matrix6& J_padded, int n, Matrix6& J_plus) noexcept {
+  Matrix6 N = J_padded.transpose() * J_padded;
+  for (int k = n; k < 6; ++k) N(k, k) = 1.0;
+  Matrix6 N_inv;
+  if (!inverse6(N, N_inv)) return false;
+  J_plus.noalias() = N_inv * J_padded.transpose();
+  return J_plus.allFinite();
+}
+
+// |rhs - J J^+ rhs|_inf within the consistency tolerance (limbs of fewer than 6 joints)
+bool consistent(const Matrix6& J, const Vector6& rhs, const Vector6& solution, double tolerance,
+                double* residual) noexcept {
+  *residual = (rhs - J * solution).cwiseAbs().maxCoeff();
+  return *residual <= tolerance * (rhs.cwiseAbs().maxCoeff() + 1e-3);
+}
+
 }  // namespace
 
 PkmStatus limb_position_ik(const PkmModel& model, PkmData& data, int l, const PkmOptions& options) noexcept {
@@ -99,10 +117,20 @@ PkmStatus limb_position_ik(const PkmModel& model, PkmData& data, int l, const Pk
     if (!std::isfinite(residual)) break;
     if (residual <= options.newton_tolerance || it == options.newton_max_iterations) break;
     terminal_jacobian(chain, cd);
-    const Eigen::Map<const Matrix6> J(cd.J.data());
-    Eigen::PartialPivLU<Matrix6>& lu = data.limb_lu[l];
-    lu.compute(J);
-    const Vector6 step = lu.solve(e);
+    Vector6 step;
+    if (n == kPlatformDof) {
+      const Eigen::Map<const Matrix6> J(cd.J.data());
+      Eigen::PartialPivLU<Matrix6>& lu = data.limb_lu[l];
+      lu.compute(J);
+      step = lu.solve(e);
+    } else {
+      // Gauss-Newton by the left inverse: converges to the pose where the limb can reach it; an
+      // unreachable pose leaves a residual and fails below
+      Matrix6& J_pad = data.limb_padded[l].J;
+      J_pad.leftCols(n) = cd.J;
+      if (!left_inverse(J_pad, n, data.limb_J_inv[l])) break;
+      step = data.limb_J_inv[l] * e;
+    }
     if (!step.allFinite()) break;
     // limit the step so a far-off guess does not jump branches
     const double scale = std::min(1.0, 0.5 / std::max(step.cwiseAbs().maxCoeff(), 1e-300));
@@ -126,9 +154,62 @@ PkmStatus limb_higher_order_ik(const PkmModel& model, PkmData& data, int l, cons
   return limb_derivative_ik(model, data, l, options, 4);
 }
 
+namespace {
+
+// limb_derivative_ik for a limb of fewer than 6 joints: J^+ instead of J^-1, and every right-hand
+// side checked to lie in range(J) (docs/theory.md section 9)
+PkmStatus limb_derivative_ik_general(const PkmModel& model, PkmData& data, int l, const PkmOptions& options,
+                                     int max_order) noexcept {
+  const ChainModel& chain = model.limbs[l];
+  ChainData& cd = data.limb[l];
+  const int n = chain.n;
+  PaddedJacobians& p = data.limb_padded[l];
+  p.J.leftCols(n) = cd.J;
+  Matrix6& J_plus = data.limb_J_inv[l];
+  const bool inverted = left_inverse(p.J, n, J_plus);
+  const double cond = inverted ? p.J.cwiseAbs().colwise().sum().maxCoeff() *
+                                     J_plus.cwiseAbs().colwise().sum().maxCoeff()
+                               : INFINITY;
+  data.limb_condition[l] = cond;
+  if (!(cond <= options.max_condition)) return fail(data, PkmStatus::limb_singular, l, -1, cond);
+
+  auto dq = data.dq.col(l), d2q = data.d2q.col(l), d3q = data.d3q.col(l), d4q = data.d4q.col(l);
+  double residual = 0.0;
+  const double tol = options.consistency_tolerance;
+  auto check = [&](const Vector6& rhs, const Vector6& sol, int order) {
+    if (consistent(p.J, rhs, sol, tol, &residual)) return true;
+    fail(data, PkmStatus::inconsistent_motion, l, -1, residual);
+    data.failed_order = order;
+    return false;
+  };
+  Vector6 rhs = data.V_p;
+  dq.noalias() = J_plus * rhs;
+  if (!check(rhs, dq, 1)) return data.status;
+  jacobian_derivative_order(chain, cd, dq, d2q, d3q, 1);
+  p.dJ.leftCols(n) = cd.dJ;
+  rhs = data.dV_p - p.dJ * dq;
+  d2q.noalias() = J_plus * rhs;
+  if (!check(rhs, d2q, 2)) return data.status;
+  if (max_order <= 2) return PkmStatus::ok;
+  jacobian_derivative_order(chain, cd, dq, d2q, d3q, 2);
+  p.d2J.leftCols(n) = cd.d2J;
+  rhs = data.d2V_p - 2.0 * p.dJ * d2q - p.d2J * dq;
+  d3q.noalias() = J_plus * rhs;
+  if (!check(rhs, d3q, 3)) return data.status;
+  jacobian_derivative_order(chain, cd, dq, d2q, d3q, 3);
+  p.d3J.leftCols(n) = cd.d3J;
+  rhs = data.d3V_p - 3.0 * p.dJ * d3q - 3.0 * p.d2J * d2q - p.d3J * dq;
+  d4q.noalias() = J_plus * rhs;
+  if (!check(rhs, d4q, 4)) return data.status;
+  return PkmStatus::ok;
+}
+
+}  // namespace
+
 PkmStatus limb_derivative_ik(const PkmModel& model, PkmData& data, int l, const PkmOptions& options,
                              int max_order) noexcept {
   const ChainModel& chain = model.limbs[l];
+  if (chain.n != kPlatformDof) return limb_derivative_ik_general(model, data, l, options, max_order);
   ChainData& cd = data.limb[l];
   // PKM limbs have kPlatformDof joints: the Jacobian and its derivatives are 6 x 6
   const Eigen::Map<const Matrix6> J(cd.J.data()), dJ(cd.dJ.data()), d2J(cd.d2J.data()), d3J(cd.d3J.data());

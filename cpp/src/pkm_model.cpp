@@ -1,5 +1,8 @@
 #include "seapkm/model/pkm_model.hpp"
 
+#include <algorithm>
+#include "seapkm/model/pkm_topology.hpp"
+
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -81,39 +84,38 @@ UpsGeometry detect_ups(const ChainModel& chain, const Pose& platform_home) {
 }  // namespace
 
 PkmModel::PkmModel(const std::vector<LimbSpec>& limb_specs, const PlatformSpec& platform,
-                   const std::vector<ActuatorSpec>& actuators, const Vector3& gravity_)
+                   const std::vector<ActuatorSpec>& actuators, const Vector3& gravity_,
+                   const RedundancySpec& redundancy)
     : gravity(gravity_), platform_home(platform.home), platform_spec(platform),
       task_chain(make_task_chain(validated_home(platform.home))) {
   if (!gravity.allFinite()) fail("gravity", "not finite");
-  if (static_cast<int>(limb_specs.size()) != kPlatformDof) {
-    std::ostringstream s;
-    s << "expected " << kPlatformDof << " limbs for a spatial PKM (one actuator per platform DOF), got "
-      << limb_specs.size();
-    fail("limbs", s.str());
+  // task coordinates: an ordered, non-empty subset of x y z a b c
+  task_axes = platform.task;
+  if (task_axes.empty()) fail("platform.task", "expected at least one task coordinate of x, y, z, a, b, c");
+  for (size_t i = 0; i < task_axes.size(); ++i) {
+    if (task_axes[i] < 0 || task_axes[i] > 5) fail("platform.task", "unknown task coordinate index " + std::to_string(task_axes[i]));
+    if (i > 0 && task_axes[i] <= task_axes[i - 1])
+      fail("platform.task", "task coordinates must be distinct and in the order x, y, z, a, b, c");
   }
-  if (actuators.size() != limb_specs.size()) {
-    std::ostringstream s;
-    s << "expected one actuator per limb (" << limb_specs.size() << "), got " << actuators.size();
-    fail("actuators", s.str());
-  }
+  task_dof = static_cast<int>(task_axes.size());
+  if (limb_specs.empty()) fail("limbs", "expected at least one limb");
   {
-    const Matrix3 RtR = platform.home.R.transpose() * platform.home.R;
-    if (!platform.home.R.allFinite() || (RtR - Matrix3::Identity()).cwiseAbs().maxCoeff() > 1e-9)
-      fail("platform.rpy", "home orientation is not a rotation");
-    if (!platform.home.r.allFinite()) fail("platform.position", "not finite");
     BodySpec body{platform.mass, platform.com, platform.inertia};
     validate_body(body, "platform");
     platform_inertia = SpatialInertia::from_com(platform.mass, platform.com, platform.inertia);
   }
   L = static_cast<int>(limb_specs.size());
   limbs.reserve(L);
+  limb_actuator_begin.push_back(0);
   for (int l = 0; l < L; ++l) {
     const LimbSpec& spec = limb_specs[l];
     const std::string where = "limbs[" + std::to_string(l) + "]";
     limb_names.push_back(spec.name.empty() ? "limb" + std::to_string(l + 1) : spec.name);
-    if (static_cast<int>(spec.joints.size()) != kPlatformDof) {
+    const int n = static_cast<int>(spec.joints.size());
+    if (n < 1) fail(where + ".joints", "expected at least one joint");
+    if (n > kMaxLimbJoints) {
       std::ostringstream s;
-      s << "expected " << kPlatformDof << " one-DOF joints (a square limb Jacobian), got " << spec.joints.size();
+      s << n << " one-DOF joints cannot be independent (a limb moves its platform in 6 dimensions at most)";
       fail(where + ".joints", s.str());
     }
     try {
@@ -121,9 +123,16 @@ PkmModel::PkmModel(const std::vector<LimbSpec>& limb_specs, const PlatformSpec& 
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument(where + "." + e.what());
     }
-    if (spec.actuated < 0 || spec.actuated >= static_cast<int>(spec.joints.size()))
-      fail(where + ".joints", "exactly one joint must be marked actuated");
-    actuated.push_back(spec.actuated);
+    std::vector<int> act = spec.actuated_joints;
+    if (act.empty() && spec.actuated >= 0) act.push_back(spec.actuated);
+    for (size_t i = 0; i < act.size(); ++i) {
+      if (act[i] < 0 || act[i] >= n)
+        fail(where + ".joints", "actuated joint index " + std::to_string(act[i]) + " out of range");
+      if (i > 0 && act[i] <= act[i - 1]) fail(where + ".joints", "actuated joint indices must be increasing");
+      actuator_limb.push_back(l);
+      actuator_joint.push_back(act[i]);
+    }
+    limb_actuator_begin.push_back(static_cast<int>(actuator_limb.size()));
     // loop closure: an optional platform attachment point must lie on the last joint's axis at home
     if (spec.attach) {
       const JointSpec& last = limbs.back().joint_specs.back();
@@ -143,17 +152,68 @@ PkmModel::PkmModel(const std::vector<LimbSpec>& limb_specs, const PlatformSpec& 
       while (n_full > 0 && c.massless(n_full - 1)) --n_full;
       limb_dynamic_bodies.push_back(n_full);
     }
-    const ActuatorSpec& a = actuators[l];
-    const std::string aw = "actuators[" + std::to_string(l) + "]";
+  }
+  n_actuators = static_cast<int>(actuator_limb.size());
+  {
+    std::ostringstream s;
+    if (n_actuators < task_dof) {
+      s << "under-actuated: " << n_actuators << " actuated joint(s) for " << task_dof
+        << " task coordinate(s); mark at least " << task_dof << " joints 'actuated: true'";
+      fail("limbs", s.str());
+    }
+    if (n_actuators > kMaxActuators) {
+      s << n_actuators << " actuated joints, at most " << kMaxActuators << " are supported";
+      fail("limbs", s.str());
+    }
+    if (static_cast<int>(actuators.size()) != n_actuators) {
+      s << "expected one entry per actuated joint (" << n_actuators << ", in limb order then joint order), got "
+        << actuators.size();
+      fail("actuators", s.str());
+    }
+  }
+  redundant = n_actuators > task_dof;
+  if (redundant && !redundancy.minimum_norm) {
+    std::ostringstream s;
+    s << "redundant actuation (" << n_actuators << " actuators for " << task_dof
+      << " task coordinates) needs a rule for u: add 'redundancy: minimum-norm' (and optionally 'weights')";
+    fail("actuators", s.str());
+  }
+  if (!redundant && redundancy.minimum_norm) {
+    std::ostringstream s;
+    s << "the model is not redundantly actuated (" << n_actuators << " actuators, " << task_dof
+      << " task coordinates): remove 'redundancy'";
+    fail("actuators.redundancy", s.str());
+  }
+  if (!redundancy.weights.empty() && !redundant) fail("actuators.weights", "only for a redundantly actuated model");
+  if (!redundancy.weights.empty() && static_cast<int>(redundancy.weights.size()) != n_actuators) {
+    std::ostringstream s;
+    s << "expected one weight per actuator (" << n_actuators << "), got " << redundancy.weights.size();
+    fail("actuators.weights", s.str());
+  }
+  stiffness.resize(n_actuators);
+  motor_inertia.resize(n_actuators);
+  motor_damping.resize(n_actuators);
+  actuator_weights = ActuatorVector::Ones(n_actuators);
+  for (int i = 0; i < n_actuators; ++i) {
+    const ActuatorSpec& a = actuators[i];
+    const std::string aw = "actuators[" + std::to_string(i) + "]";
     if (!(a.stiffness > 0.0) || !std::isfinite(a.stiffness)) fail(aw + ".stiffness", "must be positive and finite");
     if (!(a.motor_inertia > 0.0) || !std::isfinite(a.motor_inertia))
       fail(aw + ".motor_inertia", "must be positive and finite");
     if (!(a.motor_damping >= 0.0) || !std::isfinite(a.motor_damping))
       fail(aw + ".motor_damping", "must be non-negative and finite");
-    stiffness[l] = a.stiffness;
-    motor_inertia[l] = a.motor_inertia;
-    motor_damping[l] = a.motor_damping;
+    stiffness[i] = a.stiffness;
+    motor_inertia[i] = a.motor_inertia;
+    motor_damping[i] = a.motor_damping;
+    if (!redundancy.weights.empty()) {
+      const double w = redundancy.weights[i];
+      if (!(w > 0.0) || !std::isfinite(w))
+        fail("actuators.weights[" + std::to_string(i) + "]", "must be positive and finite");
+      actuator_weights[i] = w;
+    }
   }
+  twist_space_square = task_dof == kPlatformDof && n_actuators == kPlatformDof;
+  massless_free_directions = check_topology(*this);
 }
 
 }  // namespace seapkm

@@ -3,7 +3,7 @@
 namespace seapkm {
 
 void sea_feedforward(const PkmModel& model, PkmData& data) noexcept {
-  const Vector6 compliance = model.stiffness.cwiseInverse();
+  const ActuatorVector compliance = model.stiffness.cwiseInverse();
   data.deflection = compliance.cwiseProduct(data.u);
   data.qm = data.theta + data.deflection;
   data.dqm = data.dtheta + compliance.cwiseProduct(data.du);

@@ -44,7 +44,9 @@ class Tokens {
 
   int integer(const char* what) {
     const double v = number(what);
-    if (v != static_cast<int>(v)) fail(std::string(what) + " must be an integer");
+    // range first: casting a double outside int's range (or NaN) is undefined behaviour
+    if (!(v >= -2147483647.0 && v <= 2147483647.0) || v != static_cast<int>(v))
+      fail(std::string(what) + " must be an integer");
     return static_cast<int>(v);
   }
 
@@ -79,7 +81,8 @@ PkmSpec read_model_text(const std::string& path) {
   Tokens in(path);
   PkmSpec spec;
   in.expect("seapkm_model");
-  if (in.integer("format version") != 1) in.fail("unsupported format version");
+  const int version = in.integer("format version");
+  if (version != 1 && version != 2) in.fail("unsupported format version (this library reads 1 and 2)");
   in.expect("gravity");
   spec.gravity = in.vec3("gravity");
   in.expect("platform_home");
@@ -90,6 +93,13 @@ PkmSpec read_model_text(const std::string& path) {
   spec.platform.mass = in.number("platform mass");
   spec.platform.com = in.vec3("platform com");
   spec.platform.inertia = in.mat3("platform inertia");
+  if (version >= 2) {
+    in.expect("task");
+    const int D = in.integer("number of task coordinates");
+    if (D < 1 || D > 6) in.fail("number of task coordinates must be 1..6");
+    spec.platform.task.resize(D);
+    for (int& k : spec.platform.task) k = in.integer("task coordinate index");
+  }
   in.expect("limbs");
   const int L = in.integer("number of limbs");
   if (L < 1 || L > 64) in.fail("implausible number of limbs");
@@ -97,7 +107,14 @@ PkmSpec read_model_text(const std::string& path) {
   for (LimbSpec& limb : spec.limbs) {
     in.expect("limb");
     limb.name = in.word("limb name");
-    limb.actuated = in.integer("actuated joint index");
+    if (version == 1) {
+      limb.actuated = in.integer("actuated joint index");
+    } else {
+      const int n_act = in.integer("number of actuated joints");
+      if (n_act < 0 || n_act > 6) in.fail("number of actuated joints must be 0..6");
+      limb.actuated_joints.resize(n_act);
+      for (int& k : limb.actuated_joints) k = in.integer("actuated joint index");
+    }
     const int n = in.integer("number of joints");
     if (n < 1 || n > 64) in.fail("implausible number of joints");
     if (in.integer("attach flag") != 0) limb.attach = in.vec3("attach point");
@@ -124,12 +141,31 @@ PkmSpec read_model_text(const std::string& path) {
       b.inertia = in.mat3("body inertia");
     }
   }
-  spec.actuators.resize(L);
+  int n_actuators = L;
+  if (version >= 2) {
+    in.expect("actuators");
+    n_actuators = in.integer("number of actuators");
+    if (n_actuators < 0 || n_actuators > kMaxActuators) in.fail("implausible number of actuators");
+  }
+  spec.actuators.resize(n_actuators);
   for (ActuatorSpec& a : spec.actuators) {
     in.expect("actuator");
     a.stiffness = in.number("stiffness");
     a.motor_inertia = in.number("motor inertia");
     a.motor_damping = in.number("motor damping");
+  }
+  if (version >= 2) {
+    in.expect("redundancy");
+    const std::string rule = in.word("redundancy rule");
+    if (rule == "minimum-norm") {
+      spec.redundancy.minimum_norm = true;
+      const int n_w = in.integer("number of weights");
+      if (n_w < 0 || n_w > kMaxActuators) in.fail("implausible number of weights");
+      spec.redundancy.weights.resize(n_w);
+      for (double& w : spec.redundancy.weights) w = in.number("weight");
+    } else if (rule != "none") {
+      in.fail("redundancy must be none or minimum-norm, got '" + rule + "'");
+    }
   }
   return spec;
 }
@@ -137,16 +173,21 @@ PkmSpec read_model_text(const std::string& path) {
 TaskSamples read_task_samples_text(const std::string& path) {
   Tokens in(path);
   in.expect("seapkm_task_samples");
-  if (in.integer("format version") != 1) in.fail("unsupported format version");
+  const int version = in.integer("format version");
+  if (version != 1 && version != 2) in.fail("unsupported format version (this library reads 1 and 2)");
   const int N = in.integer("number of samples");
   if (N < 0) in.fail("negative number of samples");
+  const int D = version == 1 ? 6 : in.integer("number of task coordinates");
+  if (D < 1 || D > 6) in.fail("number of task coordinates must be 1..6");
   TaskSamples s;
-  s.t.resize(N);
-  s.x.resize(N);
+  s.task_dof = D;
+  // grow as rows are read: a header promising more samples than the file holds allocates nothing
   for (int i = 0; i < N; ++i) {
-    s.t[i] = in.number("time");
+    s.t.push_back(in.number("time"));
+    TaskDerivatives x = TaskDerivatives::Zero();
     for (int k = 0; k < 5; ++k)
-      for (int j = 0; j < 6; ++j) s.x[i](j, k) = in.number("task coordinate");
+      for (int j = 0; j < D; ++j) x(j, k) = in.number("task coordinate");
+    s.x.push_back(x);
   }
   return s;
 }
