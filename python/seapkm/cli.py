@@ -306,6 +306,10 @@ def build_parser() -> argparse.ArgumentParser:
     mj.add_argument("--sea", action="store_true", help="include the series elastic actuators (motors and springs)")
     mj.add_argument("--out", required=True, metavar="FILE")
     mj.set_defaults(func=cmd_export_mjcf)
+
+    from seapkm.design_run import add_design_parser  # `seapkm design`: SEA design studies (docs/design.md)
+
+    add_design_parser(sub)
     return p
 
 
