@@ -4,6 +4,7 @@
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/vector.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -46,6 +47,21 @@ std::string describe_failure(const PkmModel& model, const PkmData& d) {
       std::snprintf(buf, sizeof buf, " (condition number %.3g)", d.failed_value);
       s += buf;
       break;
+    case PkmStatus::inconsistent_motion:
+      if (d.failed_limb < 0 && d.failed_joint >= 0) {
+        std::snprintf(buf, sizeof buf, " (the motion moves task-chain coordinate '%s' (derivative %d) to %.3g, "
+                      "which is not one of the model's task coordinates)", kTaskNames[d.failed_joint], d.failed_order,
+                      d.failed_value);
+      } else {
+        std::snprintf(buf, sizeof buf, " (residual %.3g outside the range of its Jacobian at derivative order %d)",
+                      d.failed_value, d.failed_order);
+      }
+      s += buf;
+      break;
+    case PkmStatus::task_singular:
+      std::snprintf(buf, sizeof buf, " (b = %.6g rad)", d.failed_value);
+      s += buf;
+      break;
     case PkmStatus::ik_not_converged:
     case PkmStatus::unreachable:
       if (d.failed_value > 0) {
@@ -68,26 +84,28 @@ OutArray new_array_uninit(std::initializer_list<size_t> shape) {
   return OutArray(buf, shape.size(), shape.begin(), owner);
 }
 
-// per-sample output arrays, (N, L) unless noted: allocated once per batch, then each sample is
-// written straight into them through raw pointers (no per-sample lookups or allocations)
+// per-sample output arrays: allocated once per batch, then each sample is written straight into
+// them through raw pointers (no per-sample lookups or allocations)
 struct BatchOutput {
-  // (N, L) arrays, in the key order of the returned dict
-  enum Vec { d2qm, d2theta, d2u, deflection, dqm, dtheta, du, limb_condition, qm, tau, theta, u, kVec };
+  // (N, n_a) arrays, in the key order of the returned dict
+  enum Vec { d2qm, d2theta, d2u, deflection, dqm, dtheta, du, qm, tau, theta, u, kVec };
   static constexpr const char* kVecNames[kVec] = {"d2qm", "d2theta", "d2u", "deflection", "dqm", "dtheta",
-                                                  "du", "limb_condition", "qm", "tau", "theta", "u"};
-  // (N, L, 6) arrays
+                                                  "du", "qm", "tau", "theta", "u"};
+  // (N, L, 6) arrays (rows >= n_l of a limb zero)
   enum Joint { d2q, d3q, d4q, dq, q, kJoint };
   static constexpr const char* kJointNames[kJoint] = {"d2q", "d3q", "d4q", "dq", "q"};
 
-  explicit BatchOutput(size_t N) : N(N) {
+  BatchOutput(size_t N, const PkmModel& model) : N(N), na(size_t(model.n_actuators)), L(size_t(model.L)) {
     for (int k = 0; k < kVec; ++k) {
-      vec[k] = new_array_uninit({N, 6});
+      vec[k] = new_array_uninit({N, na});
       vec_ptr[k] = vec[k].data();
     }
     for (int k = 0; k < kJoint; ++k) {
-      joint[k] = new_array_uninit({N, 6, 6});
+      joint[k] = new_array_uninit({N, L, 6});
       joint_ptr[k] = joint[k].data();
     }
+    limb_condition = new_array_uninit({N, L});
+    limb_condition_ptr = limb_condition.data();
     actuation_condition = new_array_uninit({N});
     platform_pose = new_array_uninit({N, 4, 4});
     platform_twist = new_array_uninit({N, 4, 6});
@@ -97,14 +115,15 @@ struct BatchOutput {
   }
 
   void write(size_t i, const PkmData& d) noexcept {
-    const Vector6* v[kVec] = {&d.d2qm, &d.d2theta, &d.d2u,  &d.deflection,     &d.dqm, &d.dtheta,
-                              &d.du,   &d.limb_condition, &d.qm, &d.tau, &d.theta, &d.u};
-    for (int k = 0; k < kVec; ++k) std::memcpy(vec_ptr[k] + 6 * i, v[k]->data(), 6 * sizeof(double));
+    const ActuatorVector* v[kVec] = {&d.d2qm, &d.d2theta, &d.d2u, &d.deflection, &d.dqm, &d.dtheta,
+                                     &d.du,   &d.qm,      &d.tau, &d.theta,      &d.u};
+    for (int k = 0; k < kVec; ++k) std::memcpy(vec_ptr[k] + na * i, v[k]->data(), na * sizeof(double));
+    std::memcpy(limb_condition_ptr + L * i, d.limb_condition.data(), L * sizeof(double));
     actuation_condition_ptr[i] = d.actuation_condition;
-    // (limb, joint) layout: the row-major (6, 6) block is the column-major column-per-limb matrix
+    // (limb, joint) layout: the row-major (L, 6) block is the column-major column-per-limb matrix
     // read as is, so a plain copy
-    const Matrix6* j[kJoint] = {&d.d2q, &d.d3q, &d.d4q, &d.dq, &d.q};
-    for (int k = 0; k < kJoint; ++k) std::memcpy(joint_ptr[k] + 36 * i, j[k]->data(), 36 * sizeof(double));
+    const Matrix6X* j[kJoint] = {&d.d2q, &d.d3q, &d.d4q, &d.dq, &d.q};
+    for (int k = 0; k < kJoint; ++k) std::memcpy(joint_ptr[k] + 6 * L * i, j[k]->data(), 6 * L * sizeof(double));
     Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>> T(platform_pose_ptr + 16 * i);
     T.topLeftCorner<3, 3>() = d.C_p.R;
     T.topRightCorner<3, 1>() = d.C_p.r;
@@ -120,8 +139,9 @@ struct BatchOutput {
   void zero_from(size_t first) noexcept {
     if (first >= N) return;
     const size_t n = N - first;
-    for (int k = 0; k < kVec; ++k) std::memset(vec_ptr[k] + 6 * first, 0, 6 * n * sizeof(double));
-    for (int k = 0; k < kJoint; ++k) std::memset(joint_ptr[k] + 36 * first, 0, 36 * n * sizeof(double));
+    for (int k = 0; k < kVec; ++k) std::memset(vec_ptr[k] + na * first, 0, na * n * sizeof(double));
+    for (int k = 0; k < kJoint; ++k) std::memset(joint_ptr[k] + 6 * L * first, 0, 6 * L * n * sizeof(double));
+    std::memset(limb_condition_ptr + L * first, 0, L * n * sizeof(double));
     std::memset(actuation_condition_ptr + first, 0, n * sizeof(double));
     std::memset(platform_pose_ptr + 16 * first, 0, 16 * n * sizeof(double));
     std::memset(platform_twist_ptr + 24 * first, 0, 24 * n * sizeof(double));
@@ -132,6 +152,7 @@ struct BatchOutput {
     nb::dict out;
     for (int k = 0; k < kVec; ++k) out[kVecNames[k]] = vec[k];
     for (int k = 0; k < kJoint; ++k) out[kJointNames[k]] = joint[k];
+    out["limb_condition"] = limb_condition;
     out["actuation_condition"] = actuation_condition;
     out["platform_pose"] = platform_pose;
     out["platform_twist"] = platform_twist;
@@ -140,15 +161,37 @@ struct BatchOutput {
     return out;
   }
 
-  size_t N;
+  size_t N, na, L;
   OutArray vec[kVec], joint[kJoint];
   double* vec_ptr[kVec];
   double* joint_ptr[kJoint];
-  OutArray actuation_condition, platform_pose, platform_twist;
+  OutArray limb_condition, actuation_condition, platform_pose, platform_twist;
+  double* limb_condition_ptr;
   double* actuation_condition_ptr;
   double* platform_pose_ptr;
   double* platform_twist_ptr;
 };
+
+// The shape of an input array, exactly, or a ValueError naming the argument.
+void require_shape(const InArray& a, const char* name, std::initializer_list<long> shape) {
+  bool ok = a.ndim() == shape.size();
+  size_t k = 0;
+  for (long n : shape) {
+    if (ok && n >= 0 && long(a.shape(k)) != n) ok = false;
+    ++k;
+  }
+  if (ok) return;
+  std::string got = "(";
+  for (size_t i = 0; i < a.ndim(); ++i) got += (i ? ", " : "") + std::to_string(a.shape(i));
+  got += a.ndim() == 1 ? ",)" : ")";
+  std::string want = "(";
+  k = 0;
+  for (long n : shape) want += (k++ ? ", " : "") + (n < 0 ? std::string("N") : std::to_string(n));
+  want += ")";
+  throw nb::value_error((std::string(name) + ": expected shape " + want + ", got " + got).c_str());
+}
+
+Eigen::VectorXd to_vector(const ActuatorVector& v) { return v; }
 
 }  // namespace
 
@@ -159,6 +202,7 @@ void bind_pkm(nb::module_& m) {
       .def_rw("joints", &LimbSpec::joints)
       .def_rw("bodies", &LimbSpec::bodies)
       .def_rw("actuated", &LimbSpec::actuated)
+      .def_rw("actuated_joints", &LimbSpec::actuated_joints)
       .def_rw("attach", &LimbSpec::attach);
 
   nb::class_<PlatformSpec>(m, "PlatformSpec")
@@ -168,7 +212,13 @@ void bind_pkm(nb::module_& m) {
           [](PlatformSpec& p, const Matrix4& T) { p.home = Pose(T.topLeftCorner<3, 3>(), T.topRightCorner<3, 1>()); })
       .def_rw("mass", &PlatformSpec::mass)
       .def_rw("com", &PlatformSpec::com)
-      .def_rw("inertia", &PlatformSpec::inertia);
+      .def_rw("inertia", &PlatformSpec::inertia)
+      .def_rw("task", &PlatformSpec::task);
+
+  nb::class_<RedundancySpec>(m, "RedundancySpec")
+      .def(nb::init<>())
+      .def_rw("minimum_norm", &RedundancySpec::minimum_norm)
+      .def_rw("weights", &RedundancySpec::weights);
 
   nb::class_<ActuatorSpec>(m, "ActuatorSpec")
       .def(nb::init<>())
@@ -178,14 +228,28 @@ void bind_pkm(nb::module_& m) {
 
   nb::class_<PkmModel>(m, "PkmModel")
       .def(nb::init<const std::vector<LimbSpec>&, const PlatformSpec&, const std::vector<ActuatorSpec>&,
-                    const Vector3&>(),
-           nb::arg("limbs"), nb::arg("platform"), nb::arg("actuators"), nb::arg("gravity"))
+                    const Vector3&, const RedundancySpec&>(),
+           nb::arg("limbs"), nb::arg("platform"), nb::arg("actuators"), nb::arg("gravity"),
+           nb::arg("redundancy") = RedundancySpec())
       .def_ro("L", &PkmModel::L)
+      .def_ro("task_dof", &PkmModel::task_dof)
+      .def_ro("n_actuators", &PkmModel::n_actuators)
+      .def_ro("task_axes", &PkmModel::task_axes)
       .def_ro("limb_names", &PkmModel::limb_names)
-      .def_ro("actuated", &PkmModel::actuated)
-      .def_ro("stiffness", &PkmModel::stiffness)
-      .def_ro("motor_inertia", &PkmModel::motor_inertia)
-      .def_ro("motor_damping", &PkmModel::motor_damping)
+      .def_ro("actuator_limb", &PkmModel::actuator_limb)
+      .def_ro("actuator_joint", &PkmModel::actuator_joint)
+      .def_ro("redundant", &PkmModel::redundant)
+      .def_ro("twist_space_square", &PkmModel::twist_space_square)
+      .def_prop_ro("stiffness", [](const PkmModel& p) { return to_vector(p.stiffness); })
+      .def_prop_ro("motor_inertia", [](const PkmModel& p) { return to_vector(p.motor_inertia); })
+      .def_prop_ro("motor_damping", [](const PkmModel& p) { return to_vector(p.motor_damping); })
+      .def_prop_ro("actuator_weights", [](const PkmModel& p) { return to_vector(p.actuator_weights); })
+      .def_prop_ro("massless_free_directions", [](const PkmModel& p) { return p.massless_free_directions; })
+      .def_prop_ro("limb_joint_counts", [](const PkmModel& p) {
+        std::vector<int> n;
+        for (const auto& c : p.limbs) n.push_back(c.n);
+        return n;
+      })
       .def_ro("gravity", &PkmModel::gravity)
       .def_prop_ro("platform_home", [](const PkmModel& p) { return p.platform_home.matrix(); })
       .def_prop_ro("limb_is_ups", [](const PkmModel& p) {
@@ -201,7 +265,8 @@ void bind_pkm(nb::module_& m) {
       .def_rw("max_condition", &PkmOptions::max_condition)
       .def_rw("newton_max_iterations", &PkmOptions::newton_max_iterations)
       .def_rw("newton_tolerance", &PkmOptions::newton_tolerance)
-      .def_rw("check_joint_limits", &PkmOptions::check_joint_limits);
+      .def_rw("check_joint_limits", &PkmOptions::check_joint_limits)
+      .def_rw("consistency_tolerance", &PkmOptions::consistency_tolerance);
 
   nb::class_<Solver>(m, "Solver")
       .def(nb::init<const PkmModel&>(), nb::keep_alive<1, 2>())
@@ -210,20 +275,23 @@ void bind_pkm(nb::module_& m) {
         s.data.q.setZero();
         s.data.warm = false;
       })
-      // x: (N, 5, 6) task coordinates and derivatives; returns a dict of arrays, stops at the first
-      // failing sample (failed_index >= 0, message says why)
+      // x: (N, 5, delta) task coordinates and derivatives; returns a dict of arrays, stops at the
+      // first failing sample (failed_index >= 0, message says why)
       .def("solve_task_batch", [](Solver& s, InArray x) {
+        const long D = s.model.task_dof;
+        require_shape(x, "x", {-1, 5, D});
         const size_t N = x.shape(0);
-        BatchOutput out(N);
-        TaskDerivatives xd;
+        BatchOutput out(N, s.model);
+        TaskDerivatives xd = TaskDerivatives::Zero();
         long failed = -1;
         std::string message;
         {
           nb::gil_scoped_release release;
           for (size_t i = 0; i < N; ++i) {
-            // input row-major (5, 6): order k, coordinate j -> column k
-            // (the column-major 6 x 5 matrix has the same memory layout: a plain copy)
-            std::memcpy(xd.data(), x.data() + 30 * i, 30 * sizeof(double));
+            // input row-major (5, D): order k, coordinate j -> column k, row j
+            const double* src = x.data() + 5 * D * i;
+            for (int k = 0; k < 5; ++k)
+              for (int j = 0; j < D; ++j) xd(j, k) = src[k * D + j];
             if (solve_task_sample(s.model, s.data, xd, s.options) != PkmStatus::ok) {
               failed = long(i);
               message = describe_failure(s.model, s.data);
@@ -236,8 +304,10 @@ void bind_pkm(nb::module_& m) {
       })
       // poses (N, 4, 4), twists (N, 4, 6) = V_p, dV_p, d2V_p, d3V_p (platform frame)
       .def("solve_pose_batch", [](Solver& s, InArray poses, InArray twists) {
+        require_shape(poses, "poses", {-1, 4, 4});
         const size_t N = poses.shape(0);
-        BatchOutput out(N);
+        require_shape(twists, "twists", {long(N), 4, 6});
+        BatchOutput out(N, s.model);
         long failed = -1;
         std::string message;
         {
@@ -258,24 +328,44 @@ void bind_pkm(nb::module_& m) {
         }
         return out.to_dict(failed, message);
       })
-      // limb body poses at the last solved sample: (L, 6, 4, 4)
+      // limb body poses at the last solved sample: (L, 6, 4, 4); bodies n_l.. of a shorter limb
+      // repeat its last body (the platform side)
       .def("limb_body_poses", [](const Solver& s) {
         OutArray out = new_array({size_t(s.model.L), 6, 4, 4});
-        for (int l = 0; l < s.model.L; ++l)
+        for (int l = 0; l < s.model.L; ++l) {
+          const int n = s.model.limbs[l].n;
           for (int k = 0; k < 6; ++k)
             Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(out.data() + (l * 6 + k) * 16) =
-                s.data.limb[l].C[k].matrix();
-        return out;
-      })
-      .def("limb_wrenches", [](const Solver& s) {
-        // Q, dQ, d2Q of every limb at the last sample: (3, L, 6)
-        OutArray out = new_array({3, size_t(s.model.L), 6});
-        for (int l = 0; l < s.model.L; ++l) {
-          Eigen::Map<Vector6>(out.data() + l * 6) = s.data.limb[l].Q;
-          Eigen::Map<Vector6>(out.data() + 36 + l * 6) = s.data.limb[l].dQ;
-          Eigen::Map<Vector6>(out.data() + 72 + l * 6) = s.data.limb[l].d2Q;
+                s.data.limb[l].C[std::min(k, n - 1)].matrix();
         }
         return out;
       })
-      .def("actuator_matrix", [](const Solver& s) { return nb::make_tuple(s.data.A, s.data.dA, s.data.d2A); });
+      .def("limb_wrenches", [](const Solver& s) {
+        // Q, dQ, d2Q of every limb at the last sample: (3, L, 6), rows >= n_l zero
+        const size_t L = size_t(s.model.L);
+        OutArray out = new_array({3, L, 6});
+        for (int l = 0; l < s.model.L; ++l) {
+          const int n = s.model.limbs[l].n;
+          Eigen::Map<Eigen::VectorXd>(out.data() + l * 6, n) = s.data.limb[l].Q;
+          Eigen::Map<Eigen::VectorXd>(out.data() + 6 * L + l * 6, n) = s.data.limb[l].dQ;
+          Eigen::Map<Eigen::VectorXd>(out.data() + 12 * L + l * 6, n) = s.data.limb[l].d2Q;
+        }
+        return out;
+      })
+      // A, dA, d2A (6 x n_a, platform-twist space) at the last sample
+      .def("actuator_matrix", [](const Solver& s) {
+        return nb::make_tuple(Eigen::MatrixXd(s.data.A), Eigen::MatrixXd(s.data.dA), Eigen::MatrixXd(s.data.d2A));
+      })
+      // J_IK^T, dJ_IK^T, d2J_IK^T (delta x n_a) and b, db, d2b (delta) of the task-space equations
+      // J_IK^T u = b at the last sample (all models but the twist-space hexapod)
+      .def("task_equations", [](const Solver& s) {
+        const PkmData& d = s.data;
+        return nb::make_tuple(Eigen::MatrixXd(d.JIK_T), Eigen::MatrixXd(d.dJIK_T), Eigen::MatrixXd(d.d2JIK_T),
+                              Eigen::VectorXd(d.b_task), Eigen::VectorXd(d.db_task), Eigen::VectorXd(d.d2b_task));
+      })
+      // task screws H, dH, d2H (6 x delta) at the last sample (all models but the twist-space hexapod)
+      .def("task_screws", [](const Solver& s) {
+        const PkmData& d = s.data;
+        return nb::make_tuple(Eigen::MatrixXd(d.H), Eigen::MatrixXd(d.dH), Eigen::MatrixXd(d.d2H));
+      });
 }

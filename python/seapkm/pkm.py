@@ -12,16 +12,17 @@ import os
 import numpy as np
 import yaml
 
-from seapkm import _core
+from seapkm import _core, _yaml
 from seapkm._validate import yaml_error_line, as_matrix3, as_number, as_vector, fail
 from seapkm.chain import body_spec, joint_spec
 
 __all__ = ["Pkm", "load_model", "model_from_dict", "rpy_matrix", "ModelError"]
 
 _TOP_KEYS = {"seapkm", "name", "gravity", "platform", "limbs", "actuators", "description", "notes"}
-_PLATFORM_KEYS = {"position", "rpy", "mass", "com", "inertia"}
+_PLATFORM_KEYS = {"position", "rpy", "mass", "com", "inertia", "task"}
 _LIMB_KEYS = {"name", "joints", "bodies", "attach"}
-_ACTUATOR_KEYS = {"stiffness", "motor_inertia", "motor_damping"}
+_ACTUATOR_KEYS = {"stiffness", "motor_inertia", "motor_damping", "redundancy", "weights"}
+TASK_NAMES = ("x", "y", "z", "a", "b", "c")
 
 
 class ModelError(ValueError):
@@ -52,10 +53,25 @@ def _require(d, key, where):
     return d[key]
 
 
-class Pkm:
-    """A spatial PKM: platform, six limbs (six one-DOF joints each, one actuated), SEA actuators.
+def parse_task(value, where: str = "platform.task") -> list[str]:
+    """Task coordinate names: an ordered, non-empty subset of x y z a b c."""
+    if not isinstance(value, list) or not value:
+        fail(where, "expected a list of task coordinates, an ordered subset of [x, y, z, a, b, c]")
+    for name in value:
+        if not isinstance(name, str) or name not in TASK_NAMES:
+            fail(where, f"unknown task coordinate {name!r} (allowed: x, y, z, a, b, c)")
+    idx = [TASK_NAMES.index(n) for n in value]
+    if len(set(idx)) != len(idx) or idx != sorted(idx):
+        fail(where, f"task coordinates must be distinct and in the order x, y, z, a, b, c, got {value}")
+    return list(value)
 
-    Build with :func:`load_model`, :func:`model_from_dict` or :func:`seapkm.gough_stewart`.
+
+class Pkm:
+    """A PKM: a platform with delta task coordinates on limbs of one-DOF joints, SEA actuators on
+    any joints (docs/formats.md says what a model can be).
+
+    Build with :func:`load_model`, :func:`model_from_dict`, :func:`seapkm.gough_stewart` or the
+    builders in :mod:`seapkm.mechanisms`.
     """
 
     def __init__(self, spec: dict, source: str | None = None):
@@ -84,6 +100,8 @@ class Pkm:
         platform.mass = as_number(_require(p, "mass", "platform"), "platform.mass", nonnegative=True)
         platform.com = as_vector(p.get("com", [0, 0, 0]), 3, "platform.com")
         platform.inertia = as_matrix3(p.get("inertia", np.zeros((3, 3))), "platform.inertia")
+        self.task = parse_task(p["task"]) if "task" in p else list(TASK_NAMES)
+        platform.task = [TASK_NAMES.index(n) for n in self.task]
         self.platform_home = home
 
         limbs = _require(d, "limbs", "")
@@ -106,13 +124,10 @@ class Pkm:
             s.name = str(limb.get("name", f"limb{l + 1}"))
             s.joints = [joint_spec(j, f"{where}.joints[{k}]") for k, j in enumerate(joints)]
             s.bodies = [body_spec(b, f"{where}.bodies[{k}]") for k, b in enumerate(bodies)]
-            actuated = [k for k, j in enumerate(joints) if j.get("actuated", False) is True]
             for k, j in enumerate(joints):
-                if "actuated" in j and not isinstance(j["actuated"], bool):
+                if isinstance(j, dict) and "actuated" in j and not isinstance(j["actuated"], bool):
                     fail(f"{where}.joints[{k}].actuated", "expected true or false")
-            if len(actuated) != 1:
-                fail(f"{where}.joints", f"exactly one joint must have 'actuated: true', found {len(actuated)}")
-            s.actuated = actuated[0]
+            s.actuated_joints = [k for k, j in enumerate(joints) if j.get("actuated", False) is True]
             if "attach" in limb:
                 s.attach = as_vector(limb["attach"], 3, f"{where}.attach")
             specs.append(s)
@@ -122,16 +137,25 @@ class Pkm:
 
         a = _require(d, "actuators", "")
         _check_keys(a, _ACTUATOR_KEYS, "actuators")
-        L = len(limbs)
-        K = as_vector(_require(a, "stiffness", "actuators"), L, "actuators.stiffness")
-        Mm = as_vector(_require(a, "motor_inertia", "actuators"), L, "actuators.motor_inertia")
-        Dm = as_vector(a.get("motor_damping", [0.0] * L), L, "actuators.motor_damping")
+        n_act = sum(len(s.actuated_joints) for s in specs)
+        if n_act == 0:
+            fail("limbs", "no joint has 'actuated: true'")
+        K = as_vector(_require(a, "stiffness", "actuators"), n_act, "actuators.stiffness")
+        Mm = as_vector(_require(a, "motor_inertia", "actuators"), n_act, "actuators.motor_inertia")
+        Dm = as_vector(a.get("motor_damping", [0.0] * n_act), n_act, "actuators.motor_damping")
         acts = []
-        for i in range(L):
+        for i in range(n_act):
             act = _core.ActuatorSpec()
             act.stiffness, act.motor_inertia, act.motor_damping = float(K[i]), float(Mm[i]), float(Dm[i])
             acts.append(act)
-        self._model = _core.PkmModel(specs, platform, acts, self.gravity)
+        redundancy = _core.RedundancySpec()
+        if "redundancy" in a:
+            if a["redundancy"] != "minimum-norm":
+                fail("actuators.redundancy", f"expected 'minimum-norm', got {a['redundancy']!r}")
+            redundancy.minimum_norm = True
+        if "weights" in a:
+            redundancy.weights = [float(w) for w in as_vector(a["weights"], n_act, "actuators.weights")]
+        self._model = _core.PkmModel(specs, platform, acts, self.gravity, redundancy)
         self.joint_types = [[j["type"] for j in limb["joints"]] for limb in limbs]
 
     # -- properties ------------------------------------------------------------------------
@@ -140,13 +164,41 @@ class Pkm:
         return self._model.L
 
     @property
+    def n_actuators(self) -> int:
+        """n_a, the number of actuated joints (= the task coordinates unless redundant)."""
+        return self._model.n_actuators
+
+    @property
+    def task_dof(self) -> int:
+        return self._model.task_dof
+
+    @property
+    def redundant(self) -> bool:
+        return self._model.redundant
+
+    @property
+    def actuators(self) -> list[tuple[int, int]]:
+        """(limb, joint) of each actuator, in limb order then joint order."""
+        return list(zip(self._model.actuator_limb, self._model.actuator_joint))
+
+    @property
+    def actuator_names(self) -> list[str]:
+        """A label per actuator: the limb name, with the joint index when a limb has several."""
+        per_limb = [sum(1 for l, _ in self.actuators if l == m) for m in range(self.n_limbs)]
+        return [self.limb_names[l] if per_limb[l] == 1 else f"{self.limb_names[l]}.j{k}" for l, k in self.actuators]
+
+    @property
+    def limb_joint_counts(self) -> list[int]:
+        return list(self._model.limb_joint_counts)
+
+    @property
     def actuated(self) -> list[int]:
-        """Index of the actuated joint in each limb."""
-        return list(self._model.actuated)
+        """Actuated joint index of each actuator (its limb is ``actuators[i][0]``)."""
+        return list(self._model.actuator_joint)
 
     @property
     def actuated_types(self) -> list[str]:
-        return [types[k] for types, k in zip(self.joint_types, self.actuated)]
+        return [self.joint_types[l][k] for l, k in self.actuators]
 
     @property
     def stiffness(self) -> np.ndarray:
@@ -161,12 +213,26 @@ class Pkm:
         return np.array(self._model.motor_damping)
 
     @property
+    def actuator_weights(self) -> np.ndarray:
+        return np.array(self._model.actuator_weights)
+
+    @property
+    def massless_free_directions(self) -> np.ndarray:
+        """(k, 6) platform twists (platform frame, home) the limbs leave free that move no mass."""
+        return np.array(self._model.massless_free_directions).reshape(-1, 6)
+
+    @property
+    def is_planar(self) -> bool:
+        """Task within the plane motions x, y, c (the report then shows the mechanism from above)."""
+        return set(self.task) <= {"x", "y", "c"}
+
+    @property
     def limb_is_ups(self) -> list[bool]:
         return list(self._model.limb_is_ups)
 
     def joint_limits(self, limb: int) -> np.ndarray:
-        """(6, 2) lower and upper joint limits of a limb (inf where unlimited)."""
-        out = np.tile([-np.inf, np.inf], (6, 1))
+        """(n_l, 2) lower and upper joint limits of a limb (inf where unlimited)."""
+        out = np.tile([-np.inf, np.inf], (len(self.spec["limbs"][limb]["joints"]), 1))
         for k, j in enumerate(self.spec["limbs"][limb]["joints"]):
             if j.get("limits") is not None:
                 out[k] = j["limits"]
@@ -189,18 +255,27 @@ class Pkm:
         return m
 
     def summary(self) -> str:
-        lines = [f"model {self.name!r}: {self.n_limbs} limbs, total mass {self.total_mass():.3f} kg"]
+        kind = f"{self.task_dof} task coordinates [{', '.join(self.task)}]"
+        lines = [f"model {self.name!r}: {self.n_limbs} limbs, {self.n_actuators} actuators"
+                 f"{' (redundant, minimum-norm u)' if self.redundant else ''}, {kind}, "
+                 f"total mass {self.total_mass():.3f} kg"]
         pos = self.platform_home[:3, 3]
         lines.append(f"  platform home position {np.round(pos, 4).tolist()} m, mass {self.spec['platform']['mass']} kg")
         for l, name in enumerate(self.limb_names):
             types = "".join("R" if t == "revolute" else "P" for t in self.joint_types[l])
-            k = self.actuated[l]
-            lim = self.joint_limits(l)[k]
-            lines.append(
-                f"  {name}: joints {types}, actuated joint {k} ({self.joint_types[l][k]}), limits "
-                f"[{lim[0]:.4g}, {lim[1]:.4g}], K = {self.stiffness[l]:.4g}, M_m = {self.motor_inertia[l]:.4g}, "
-                f"D_m = {self.motor_damping[l]:.4g}{', closed-form UPS IK' if self.limb_is_ups[l] else ''}"
-            )
+            acts = [(i, k) for i, (m, k) in enumerate(self.actuators) if m == l]
+            lines.append(f"  {name}: joints {types}{', closed-form UPS IK' if self.limb_is_ups[l] else ''}"
+                         f"{', passive' if not acts else ''}")
+            for i, k in acts:
+                lim = self.joint_limits(l)[k]
+                unit = "m" if self.joint_types[l][k] == "prismatic" else "rad"
+                kunit = "N/m" if unit == "m" else "N m/rad"
+                lines.append(
+                    f"    actuator {i + 1}: joint {k} ({self.joint_types[l][k]}), limits [{lim[0]:.4g}, {lim[1]:.4g}] "
+                    f"{unit}, K = {self.stiffness[i]:.4g} {kunit}, M_m = {self.motor_inertia[i]:.4g}, "
+                    f"D_m = {self.motor_damping[i]:.4g}")
+        for xi in self.massless_free_directions:
+            lines.append(f"  free, massless platform direction (platform frame twist): {np.round(xi, 4).tolist()}")
         return "\n".join(lines)
 
     def to_dict(self) -> dict:
@@ -242,7 +317,7 @@ def load_model(path: str) -> Pkm:
     except OSError as e:
         raise ModelError(f"{path}: cannot read model file ({e.strerror})") from None
     try:
-        spec = yaml.safe_load(text)
+        spec = _yaml.load(text)
     except yaml.YAMLError as e:
         raise ModelError(f"{path}: {yaml_error_line(e)}") from None
     if not isinstance(spec, dict):

@@ -44,9 +44,10 @@ def estimate_noise(y: np.ndarray) -> float:
 class SamplesTrajectory(Trajectory):
     """Quintic smoothing-spline fit of sampled task coordinates.
 
-    Parameters: t (N,) strictly increasing sample times, x (N, 6) task coordinates, rate of the
-    output samples, duration (default: the data's time span, starting at t = 0 of the output
-    relative to the first sample), smoothing (None = automatic, a number or 6 numbers).
+    Parameters: t (N,) strictly increasing sample times, x (N, dof) task coordinates (dof 1..6),
+    rate of the output samples, duration (default: the data's time span, starting at t = 0 of the
+    output relative to the first sample), smoothing (None = automatic, a number or one per
+    coordinate), coordinates (names, optional).
     """
 
     kind = "samples"
@@ -56,13 +57,17 @@ class SamplesTrajectory(Trajectory):
     # below this the data is taken as exact (interpolated)
     NOISE_FLOOR = 1e-7
 
-    def __init__(self, t, x, rate, duration=None, smoothing=None, source="samples", cutoff=None):
+    def __init__(self, t, x, rate, duration=None, smoothing=None, source="samples", cutoff=None, coordinates=None):
         from scipy.interpolate import UnivariateSpline, make_lsq_spline
 
         t = np.asarray(t, dtype=float)
         x = np.asarray(x, dtype=float)
-        if t.ndim != 1 or x.shape != (t.size, 6):
-            fail(source, f"expected N times and (N, 6) task coordinates, got {t.shape} and {x.shape}")
+        if t.ndim != 1 or x.ndim != 2 or x.shape[0] != t.size or not 1 <= x.shape[1] <= 6:
+            fail(source, f"expected N times and (N, dof) task coordinates (dof 1..6), got {t.shape} and {x.shape}")
+        n = x.shape[1]
+        self.dof = n
+        self.coordinates = None if coordinates is None else list(coordinates)
+        names = self.coordinates or (list(TASK_NAMES) if n == 6 else [f"coordinate {j + 1}" for j in range(n)])
         if t.size < 8:
             fail(source, f"need at least 8 samples for a quintic spline fit, got {t.size}")
         if not np.all(np.isfinite(t)) or not np.all(np.isfinite(x)):
@@ -82,11 +87,11 @@ class SamplesTrajectory(Trajectory):
             fail("cutoff", "give either smoothing or cutoff, not both")
         self.cutoff = None if cutoff is None else as_number(cutoff, "cutoff", positive=True)
         if smoothing is None:
-            s = [None] * 6
+            s = [None] * n
         else:
-            s = list(np.broadcast_to(np.asarray(smoothing, dtype=float), (6,)))
-        self.noise = np.array([estimate_noise(x[:, j]) for j in range(6)])
-        self.smoothing = np.zeros(6)
+            s = list(np.broadcast_to(np.asarray(smoothing, dtype=float), (n,)))
+        self.noise = np.array([estimate_noise(x[:, j]) for j in range(n)])
+        self.smoothing = np.zeros(n)
         self.splines = []
         if self.cutoff is not None:
             spacing = 1.0 / (2.0 * self.cutoff)
@@ -95,20 +100,20 @@ class SamplesTrajectory(Trajectory):
                 fail("cutoff", f"{self.cutoff:g} Hz is too low for {t[-1] - t[0]:g} s of data")
             inner = np.linspace(t[0], t[-1], n_inner + 1)[1:-1]
             knots = np.concatenate([[t[0]] * 6, inner, [t[-1]] * 6])
-            self.splines = [make_lsq_spline(t, x[:, j], knots, k=5) for j in range(6)]
+            self.splines = [make_lsq_spline(t, x[:, j], knots, k=5) for j in range(n)]
             return
-        for j in range(6):
+        for j in range(n):
             sj = s[j]
             if sj is None:
                 # below a sensor's resolution the estimate sees the signal, not noise: interpolate
                 sj = t.size * self.noise[j] ** 2 if self.noise[j] > self.NOISE_FLOOR else 0.0
             self.smoothing[j] = sj
             self.splines.append(UnivariateSpline(t, x[:, j], k=5, s=sj))
-        noisy = [TASK_NAMES[j] for j in range(6) if self.noise[j] > self.NOISE_WARNING]
+        noisy = [names[j] for j in range(n) if self.noise[j] > self.NOISE_WARNING]
         if noisy and smoothing is None:
             warnings.warn(
                 f"{source}: noisy samples in {', '.join(noisy)} (estimated noise "
-                f"{', '.join(f'{self.noise[j]:.2g}' for j in range(6) if self.noise[j] > self.NOISE_WARNING)}); "
+                f"{', '.join(f'{self.noise[j]:.2g}' for j in range(n) if self.noise[j] > self.NOISE_WARNING)}); "
                 "the fitted fourth derivative and hence d2u and tau depend on the smoothing — check the plots "
                 "or give a cutoff frequency (cutoff: Hz) for a low-pass regression spline",
                 NoisyTrajectoryWarning,
@@ -117,7 +122,7 @@ class SamplesTrajectory(Trajectory):
 
     def derivatives(self, t) -> np.ndarray:
         t = np.atleast_1d(np.asarray(t, dtype=float)) + self.t0
-        out = np.empty((t.size, 5, 6))
+        out = np.empty((t.size, 5, self.dof))
         for j, spline in enumerate(self.splines):
             for k in range(5):
                 out[:, k, j] = spline(t, nu=k) if hasattr(spline, "get_knots") else spline(t, k)
@@ -134,9 +139,15 @@ class SamplesTrajectory(Trajectory):
             fail("file", "expected a path")
         if not os.path.isabs(path):
             path = os.path.join(base_dir, path)
-        columns = d.get("columns", ["t", *TASK_NAMES])
-        if not isinstance(columns, list) or len(columns) != 7 or not all(isinstance(c, str) for c in columns):
-            fail("columns", "expected 7 column names: time then x, y, z, a, b, c")
+        from seapkm.trajectory import parse_coordinates
+
+        coordinates = None if d.get("coordinates") is None else parse_coordinates(d["coordinates"], None)
+        columns = d.get("columns", ["t", *(coordinates or TASK_NAMES)])
+        n_cols = 1 + (len(coordinates) if coordinates else 6) if "columns" not in d or coordinates else None
+        if (not isinstance(columns, list) or not 2 <= len(columns) <= 7
+                or not all(isinstance(c, str) for c in columns) or (n_cols is not None and len(columns) != n_cols)):
+            fail("columns", "expected the time column's name then one name per task coordinate "
+                 f"({'1 + ' + str(len(coordinates)) if coordinates else '2 to 7'} names)")
         if "degree" in d and d["degree"] != 5:
             fail("degree", "only quintic (degree 5) fits are supported: C^4 is needed for d2u")
         try:
@@ -154,10 +165,12 @@ class SamplesTrajectory(Trajectory):
                 fail("columns", f"column {c!r} not in {path} (header: {', '.join(header)})")
             idx.append(header.index(c))
         return cls(data[:, idx[0]], data[:, idx[1:]], d["rate"], d.get("duration"), d.get("smoothing"),
-                   source=os.path.basename(path), cutoff=d.get("cutoff"))
+                   source=os.path.basename(path), cutoff=d.get("cutoff"), coordinates=coordinates)
 
     def to_dict(self) -> dict:
         d = {"seapkm": 1, "kind": self.kind, "rate": self.rate, "duration": self.duration}
+        if self.coordinates is not None:
+            d["coordinates"] = list(self.coordinates)
         if self.cutoff is not None:
             d["cutoff"] = self.cutoff
         else:

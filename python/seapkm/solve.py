@@ -14,7 +14,7 @@ import numpy as np
 from seapkm import _core
 from seapkm.io_utils import atomic_write_text
 from seapkm.pkm import Pkm
-from seapkm.trajectory import TASK_NAMES, Trajectory
+from seapkm.trajectory import Trajectory
 
 __all__ = ["Solver", "Results", "SolveError", "solve", "SolverOptions"]
 
@@ -29,10 +29,12 @@ class SolveError(ValueError):
 
 
 def SolverOptions(max_condition: float = 1e8, newton_max_iterations: int = 50, newton_tolerance: float = 1e-12,
-                  check_joint_limits: bool = True):
+                  check_joint_limits: bool = True, consistency_tolerance: float = 1e-8):
     """Options of the C++ solver: condition-number threshold (limb Jacobians and actuator matrix)
-    above which a sample fails, Newton settings, joint/stroke limit checks."""
+    above which a sample fails, Newton settings, joint/stroke limit checks, and the relative
+    tolerance on the residual of a limb's rate equations (limbs of fewer than 6 joints)."""
     o = _core.PkmOptions()
+    o.consistency_tolerance = float(consistency_tolerance)
     o.max_condition = float(max_condition)
     o.newton_max_iterations = int(newton_max_iterations)
     o.newton_tolerance = float(newton_tolerance)
@@ -40,19 +42,19 @@ def SolverOptions(max_condition: float = 1e8, newton_max_iterations: int = 50, n
     return o
 
 
-# batch keys with shape (N, L)
-ACTUATOR_FIELDS = ("theta", "dtheta", "d2theta", "u", "du", "d2u", "qm", "dqm", "d2qm", "tau", "deflection",
-                   "limb_condition")
+# batch keys with shape (N, n_a)
+ACTUATOR_FIELDS = ("theta", "dtheta", "d2theta", "u", "du", "d2u", "qm", "dqm", "d2qm", "tau", "deflection")
 JOINT_FIELDS = ("q", "dq", "d2q", "d3q", "d4q")
 
 
 class Results:
     """Named arrays over the samples of a solved trajectory.
 
-    Attributes: ``t`` (N,), ``x`` (N, 5, 6) task coordinates and derivatives, per actuator (N, L):
-    ``theta, dtheta, d2theta, u, du, d2u, qm, dqm, d2qm, tau, deflection, limb_condition``,
-    ``actuation_condition`` (N,), per limb joint (N, L, 6): ``q .. d4q``, ``platform_pose`` (N, 4, 4),
-    ``platform_twist`` (N, 4, 6) = V_p, dV_p, d2V_p, d3V_p (platform frame), ``seconds_per_sample``.
+    Attributes: ``t`` (N,), ``x`` (N, 5, delta) task coordinates and derivatives, per actuator
+    (N, n_a): ``theta, dtheta, d2theta, u, du, d2u, qm, dqm, d2qm, tau, deflection``,
+    ``limb_condition`` (N, L), ``actuation_condition`` (N,), per limb joint (N, L, 6): ``q .. d4q``
+    (rows >= n_l of a shorter limb zero), ``platform_pose`` (N, 4, 4), ``platform_twist`` (N, 4, 6)
+    = V_p, dV_p, d2V_p, d3V_p (platform frame), ``seconds_per_sample``.
     """
 
     def __init__(self, model: Pkm, t, x, arrays: dict, seconds_per_sample: float):
@@ -73,15 +75,14 @@ class Results:
     def columns(self) -> dict[str, np.ndarray]:
         """The CSV columns by name (docs/formats.md)."""
         cols = {"t": self.t}
-        for j, name in enumerate(TASK_NAMES):
+        for j, name in enumerate(self.model.task):
             cols[name] = self.x[:, 0, j]
-        L = self.model.n_limbs
-        for i in range(L):
+        for i in range(self.model.n_actuators):
             n = i + 1
             for key in ("theta", "dtheta", "d2theta", "u", "du", "d2u", "qm", "dqm", "d2qm", "tau"):
                 cols[f"{key}_{n}"] = getattr(self, key)[:, i]
-        for i in range(L):
-            cols[f"cond_J_{i + 1}"] = self.limb_condition[:, i]
+        for l in range(self.model.n_limbs):
+            cols[f"cond_J_{l + 1}"] = self.limb_condition[:, l]
         cols["cond_A"] = self.actuation_condition
         return cols
 
@@ -116,12 +117,12 @@ class Solver:
         self._solver.reset()
 
     def solve_task(self, x, t=None) -> dict:
-        """One sample: x (5, 6) task coordinates and derivatives -> dict of (L,) arrays.
+        """One sample: x (5, delta) task coordinates and derivatives -> dict of (n_a,) arrays.
 
         The inverse kinematics is warm-started from the previous call. ``t`` (optional) is only
         used to name the time in an error.
         """
-        x = _check_task(x, single=True)
+        x = _check_task(x, self.model.task_dof, single=True)
         out = self._solver.solve_task_batch(x[None])
         if out["failed_index"] >= 0:
             when = f"t = {float(t):.6g} s: " if t is not None else ""
@@ -130,8 +131,8 @@ class Solver:
                 if k not in ("failed_index", "message")}
 
     def solve_task_batch(self, x, t=None) -> dict:
-        """x (N, 5, 6) -> dict of arrays; raises SolveError naming the first failing sample."""
-        x = _check_task(x)
+        """x (N, 5, delta) -> dict of arrays; raises SolveError naming the first failing sample."""
+        x = _check_task(x, self.model.task_dof)
         out = self._solver.solve_task_batch(x)
         _raise_on_failure(out, t)
         return out
@@ -161,13 +162,14 @@ class Solver:
         return self._solver.limb_wrenches()
 
 
-def _check_task(x, single=False) -> np.ndarray:
+def _check_task(x, dof: int, single=False) -> np.ndarray:
     a = np.asarray(x, dtype=float)
     if single:
-        if a.shape != (5, 6):
-            raise ValueError(f"x: expected shape (5, 6) (x and 4 derivatives of 6 task coordinates), got {a.shape}")
-    elif a.ndim != 3 or a.shape[1:] != (5, 6):
-        raise ValueError(f"x: expected shape (N, 5, 6), got {a.shape}")
+        if a.shape != (5, dof):
+            raise ValueError(f"x: expected shape (5, {dof}) (x and 4 derivatives of the model's {dof} task "
+                             f"coordinates), got {a.shape}")
+    elif a.ndim != 3 or a.shape[1:] != (5, dof):
+        raise ValueError(f"x: expected shape (N, 5, {dof}) for the model's {dof} task coordinates, got {a.shape}")
     if not np.all(np.isfinite(a)):
         idx = np.argwhere(~np.isfinite(a))[0]
         where = f"sample {int(idx[0])}" if not single else "x"
@@ -185,6 +187,10 @@ def _raise_on_failure(out: dict, t) -> None:
 
 def solve(model: Pkm, trajectory: Trajectory, options=None, times=None) -> Results:
     """Solve the model along the trajectory at its output times (or the given times)."""
+    try:
+        trajectory.check_model(model.task)
+    except ValueError as e:
+        raise SolveError(str(e)) from None
     t = trajectory.times() if times is None else np.asarray(times, dtype=float)
     x = trajectory.derivatives(t)
     if not np.all(np.isfinite(x)):

@@ -13,6 +13,7 @@ import os
 import numpy as np
 import yaml
 
+from seapkm import _yaml
 from seapkm._validate import yaml_error_line, as_number, as_vector, fail
 
 __all__ = ["Trajectory", "Sinusoid", "PointToPoint", "load_trajectory", "trajectory_from_dict", "TrajectoryError"]
@@ -24,12 +25,50 @@ class TrajectoryError(ValueError):
     """A trajectory file or dict that does not follow the schema."""
 
 
+def vector_length(value, where: str) -> int:
+    """The number of task coordinates a trajectory vector gives (1..6)."""
+    if isinstance(value, (str, bytes, dict)) or value is None or not hasattr(value, "__len__"):
+        fail(where, "expected a list of 1 to 6 numbers, one per task coordinate")
+    if not 1 <= len(value) <= 6:
+        fail(where, f"expected 1 to 6 numbers (one per task coordinate), got {len(value)}")
+    return len(value)
+
+
+def parse_coordinates(value, n: int | None, where: str = "coordinates") -> list[str]:
+    """Names of the task coordinates of a trajectory: an ordered subset of x y z a b c."""
+    if not isinstance(value, list) or not value:
+        fail(where, "expected a list of task coordinates, an ordered subset of [x, y, z, a, b, c]")
+    for name in value:
+        if not isinstance(name, str) or name not in TASK_NAMES:
+            fail(where, f"unknown task coordinate {name!r} (allowed: x, y, z, a, b, c)")
+    idx = [TASK_NAMES.index(c) for c in value]
+    if len(set(idx)) != len(idx) or idx != sorted(idx):
+        fail(where, f"task coordinates must be distinct and in the order x, y, z, a, b, c, got {value}")
+    if n is not None and len(value) != n:
+        fail(where, f"{len(value)} coordinates named but the vectors have {n} entries")
+    return list(value)
+
+
 class Trajectory:
-    """Base class: subclasses implement derivatives(t) -> (N, 5, 6)."""
+    """Base class: subclasses implement derivatives(t) -> (N, 5, dof), dof task coordinates.
+
+    ``coordinates`` names them when the file does (else None: the model's, in its order).
+    """
 
     kind = "?"
     duration: float
     rate: float
+    dof: int = 6
+    coordinates: list[str] | None = None
+
+    def check_model(self, task: list[str]) -> None:
+        """A ValueError naming both lists unless this trajectory drives exactly these coordinates."""
+        if self.coordinates is not None and list(self.coordinates) != list(task):
+            fail("coordinates", f"the trajectory gives [{', '.join(self.coordinates)}] but the model's task "
+                 f"coordinates are [{', '.join(task)}]")
+        if self.dof != len(task):
+            fail("trajectory", f"{self.dof} task coordinates per sample but the model has {len(task)} "
+                 f"([{', '.join(task)}]); give one entry per task coordinate of the model")
 
     def times(self) -> np.ndarray:
         """Output sample times t = 0, 1/rate, ..., duration."""
@@ -37,7 +76,7 @@ class Trajectory:
         return np.arange(n) / self.rate
 
     def derivatives(self, t) -> np.ndarray:
-        """(N, 5, 6): x and its first four time derivatives at times t."""
+        """(N, 5, dof): x and its first four time derivatives at times t."""
         raise NotImplementedError
 
     def __call__(self, t) -> np.ndarray:
@@ -49,17 +88,20 @@ class Sinusoid(Trajectory):
 
     kind = "sinusoid"
 
-    def __init__(self, offset, amplitude, omega, phase, duration, rate):
-        self.offset = as_vector(offset, 6, "offset")
-        self.amplitude = as_vector(amplitude, 6, "amplitude")
-        self.omega = as_vector(omega, 6, "omega")
-        self.phase = as_vector(phase, 6, "phase")
+    def __init__(self, offset, amplitude, omega, phase, duration, rate, coordinates=None):
+        n = vector_length(amplitude, "amplitude")
+        self.dof = n
+        self.coordinates = None if coordinates is None else parse_coordinates(coordinates, n)
+        self.offset = as_vector([0.0] * n if offset is None else offset, n, "offset")
+        self.amplitude = as_vector(amplitude, n, "amplitude")
+        self.omega = as_vector(omega, n, "omega")
+        self.phase = as_vector([0.0] * n if phase is None else phase, n, "phase")
         self.duration = as_number(duration, "duration", positive=True)
         self.rate = as_number(rate, "rate", positive=True)
 
     def derivatives(self, t) -> np.ndarray:
         t = np.atleast_1d(np.asarray(t, dtype=float))
-        out = np.empty((t.size, 5, 6))
+        out = np.empty((t.size, 5, self.dof))
         arg = self.omega[None, :] * t[:, None] + self.phase[None, :]
         for k in range(5):
             # d^k/dt^k sin(w t + phi) = w^k sin(w t + phi + k pi / 2)
@@ -68,9 +110,12 @@ class Sinusoid(Trajectory):
         return out
 
     def to_dict(self) -> dict:
-        return {"seapkm": 1, "kind": self.kind, "duration": self.duration, "rate": self.rate,
-                "offset": self.offset.tolist(), "amplitude": self.amplitude.tolist(),
-                "omega": self.omega.tolist(), "phase": self.phase.tolist()}
+        d = {"seapkm": 1, "kind": self.kind, "duration": self.duration, "rate": self.rate,
+             "offset": self.offset.tolist(), "amplitude": self.amplitude.tolist(),
+             "omega": self.omega.tolist(), "phase": self.phase.tolist()}
+        if self.coordinates is not None:
+            d["coordinates"] = list(self.coordinates)
+        return d
 
 
 # s(tau) = 126 tau^5 - 420 tau^6 + 540 tau^7 - 315 tau^8 + 70 tau^9: s(0) = 0, s(1) = 1, and the
@@ -89,10 +134,13 @@ class PointToPoint(Trajectory):
 
     kind = "point-to-point"
 
-    def __init__(self, waypoints, durations, rate, duration=None):
+    def __init__(self, waypoints, durations, rate, duration=None, coordinates=None):
         if not isinstance(waypoints, (list, tuple, np.ndarray)) or len(waypoints) < 2:
-            fail("waypoints", "expected a list of at least 2 waypoints of 6 task coordinates")
-        self.waypoints = np.array([as_vector(p, 6, f"waypoints[{i}]") for i, p in enumerate(waypoints)])
+            fail("waypoints", "expected a list of at least 2 waypoints, each one number per task coordinate")
+        n = vector_length(waypoints[0], "waypoints[0]")
+        self.dof = n
+        self.coordinates = None if coordinates is None else parse_coordinates(coordinates, n)
+        self.waypoints = np.array([as_vector(p, n, f"waypoints[{i}]") for i, p in enumerate(waypoints)])
         if not isinstance(durations, (list, tuple, np.ndarray)):
             fail("durations", "expected a list of segment durations")
         if len(durations) != len(self.waypoints) - 1:
@@ -105,7 +153,7 @@ class PointToPoint(Trajectory):
 
     def derivatives(self, t) -> np.ndarray:
         t = np.atleast_1d(np.asarray(t, dtype=float))
-        out = np.zeros((t.size, 5, 6))
+        out = np.zeros((t.size, 5, self.dof))
         seg = np.clip(np.searchsorted(self.starts, t, side="right") - 1, 0, len(self.durations) - 1)
         T = self.durations[seg]
         tau = np.clip((t - self.starts[seg]) / T, 0.0, 1.0)
@@ -117,15 +165,20 @@ class PointToPoint(Trajectory):
         return out
 
     def to_dict(self) -> dict:
-        return {"seapkm": 1, "kind": self.kind, "rate": self.rate, "duration": self.duration,
-                "waypoints": self.waypoints.tolist(), "durations": self.durations.tolist()}
+        d = {"seapkm": 1, "kind": self.kind, "rate": self.rate, "duration": self.duration,
+             "waypoints": self.waypoints.tolist(), "durations": self.durations.tolist()}
+        if self.coordinates is not None:
+            d["coordinates"] = list(self.coordinates)
+        return d
 
 
 _KEYS = {
-    "sinusoid": {"seapkm", "kind", "duration", "rate", "offset", "amplitude", "omega", "phase", "description"},
-    "point-to-point": {"seapkm", "kind", "duration", "rate", "waypoints", "durations", "description"},
+    "sinusoid": {"seapkm", "kind", "duration", "rate", "offset", "amplitude", "omega", "phase", "description",
+                 "coordinates"},
+    "point-to-point": {"seapkm", "kind", "duration", "rate", "waypoints", "durations", "description",
+                       "coordinates"},
     "samples": {"seapkm", "kind", "duration", "rate", "file", "columns", "smoothing", "cutoff", "degree",
-                "description"},
+                "description", "coordinates"},
 }
 
 
@@ -148,10 +201,11 @@ def trajectory_from_dict(d: dict, base_dir: str = ".") -> Trajectory:
             return d[key]
 
         if kind == "sinusoid":
-            return Sinusoid(d.get("offset", [0] * 6), need("amplitude"), need("omega"), d.get("phase", [0] * 6),
-                            need("duration"), need("rate"))
+            return Sinusoid(d.get("offset"), need("amplitude"), need("omega"), d.get("phase"),
+                            need("duration"), need("rate"), d.get("coordinates"))
         if kind == "point-to-point":
-            return PointToPoint(need("waypoints"), need("durations"), need("rate"), d.get("duration"))
+            return PointToPoint(need("waypoints"), need("durations"), need("rate"), d.get("duration"),
+                                d.get("coordinates"))
         from seapkm.samples_trajectory import SamplesTrajectory
 
         return SamplesTrajectory.from_dict(d, base_dir)
@@ -166,7 +220,7 @@ def load_trajectory(path: str) -> Trajectory:
     path = os.fspath(path)
     try:
         with open(path, encoding="utf-8") as f:
-            d = yaml.safe_load(f)
+            d = _yaml.load(f.read())
     except OSError as e:
         raise TrajectoryError(f"{path}: cannot read trajectory file ({e.strerror})") from None
     except yaml.YAMLError as e:
