@@ -86,9 +86,9 @@ std::vector<TaskDerivatives> ticks(std::uint64_t seed, int n) {
 // Everything a tick outputs, concatenated (u, du, d2u, theta.., q_m.., tau, q..d4q).
 std::vector<double> outputs(const PkmData& d) {
   std::vector<double> v;
-  for (const Vector6* p : {&d.u, &d.du, &d.d2u, &d.theta, &d.dtheta, &d.d2theta, &d.qm, &d.dqm, &d.d2qm, &d.tau})
-    v.insert(v.end(), p->data(), p->data() + 6);
-  for (const Matrix6* p : {&d.q, &d.dq, &d.d2q, &d.d3q, &d.d4q}) v.insert(v.end(), p->data(), p->data() + 36);
+  for (const ActuatorVector* p : {&d.u, &d.du, &d.d2u, &d.theta, &d.dtheta, &d.d2theta, &d.qm, &d.dqm, &d.d2qm, &d.tau})
+    v.insert(v.end(), p->data(), p->data() + p->size());
+  for (const Matrix6X* p : {&d.q, &d.dq, &d.d2q, &d.d3q, &d.d4q}) v.insert(v.end(), p->data(), p->data() + p->size());
   return v;
 }
 
@@ -208,7 +208,7 @@ TEST(ControlLoop, ThreadsWithTheirOwnDataMatchASequentialRun) {
     double* o = out.data();
     for (const auto& xi : xs) {
       failures += solve_task_sample(model, data, xi) != PkmStatus::ok;
-      for (const Vector6* p : {&data.u, &data.du, &data.d2u, &data.tau, &data.qm}) {
+      for (const ActuatorVector* p : {&data.u, &data.du, &data.d2u, &data.tau, &data.qm}) {
         std::copy(p->data(), p->data() + 6, o);
         o += 6;
       }

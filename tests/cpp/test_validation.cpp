@@ -227,7 +227,8 @@ TEST(Validation, GoughStewartModelIsValidAndDetectedAsUps) {
   ASSERT_EQ(model.L, 6);
   for (int l = 0; l < 6; ++l) {
     EXPECT_TRUE(model.ups[l].valid) << "limb " << l;
-    EXPECT_EQ(model.actuated[l], 2);
+    EXPECT_EQ(model.actuator_limb[l], l);
+    EXPECT_EQ(model.actuator_joint[l], 2);
     EXPECT_LE((model.ups[l].base_center - gs.b[l]).norm(), 1e-12);  // line intersection: ulps
     EXPECT_LE((model.ups[l].platform_point - gs.p[l]).norm(), 1e-12);
     for (int a = 0; a < 3; ++a) EXPECT_LT(std::abs(gs.S_axes.col(a).dot(gs.d[l])), 0.95) << "S axis along leg";
