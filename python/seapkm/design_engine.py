@@ -34,6 +34,7 @@ __all__ = ["DesignError", "EngineStats", "plan_tasks", "run_tasks", "read_datase
            "results_folder", "solve_task", "study_tasks"]
 
 ALGORITHM = "seapkm-design-1"
+CONNECT_TIMEOUT = 20.0  # s, to reach a --scheduler
 
 
 class DesignError(RuntimeError):
@@ -242,7 +243,7 @@ def _client(scheduler, workers):
                           "(dask[distributed] and pyarrow)") from None
     if scheduler:
         try:
-            return Client(scheduler, timeout=20), None
+            return Client(scheduler, timeout=CONNECT_TIMEOUT), None
         except (OSError, TimeoutError, ValueError) as e:
             raise DesignError(f"--scheduler {scheduler}: cannot connect ({type(e).__name__}: "
                               f"{str(e).splitlines()[0] if str(e) else 'no answer'})") from None

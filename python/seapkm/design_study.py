@@ -416,7 +416,7 @@ def study_from_dict(d: dict, base_dir: str = ".", extra_motions=(), model_path=N
             _fail("model", str(e))
     else:
         s.builder = _builder(d["builder"], "builder")
-    model = s.base_model if s.base_model is not None else _build_model(s, s.model_spec(), "builder.parameters")
+    model = s.base_model if s.base_model is not None else _build_model(s, _try_spec(s, None), "builder.parameters")
     L = model.n_limbs
     s.n_actuators = L
     s.actuator_names = list(model.limb_names)

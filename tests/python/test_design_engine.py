@@ -1,0 +1,278 @@
+"""The Dask engine of `seapkm design`: local cluster vs separate processes, killed workers, reruns.
+
+A scheduler and two workers are started as separate processes (`dask scheduler`, `dask worker`
+on 127.0.0.1, random port, no dashboards) once for the module and always stopped (by their
+process ids) at the end. On a small torso study (10 motions of 6000 samples, 45 SEA designs):
+
+- the default LocalCluster run and the run on the separate-process cluster give identical result
+  tables (every column, exact) and identical designs.csv;
+- killing one worker (SIGKILL) while the study runs loses no row and duplicates none: the table
+  equals the reference, every key is in exactly one part file, a rerun computes nothing;
+- a rerun after part files were lost recomputes exactly those tasks; adding values to a variable
+  computes only the new designs;
+- a motion the mechanism cannot perform gives rows with the solver's message and makes every
+  design infeasible, limited by that motion ("unreachable").
+
+Runtime about 40 s on two cores (cluster start-up, three runs of the study, a local cluster).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+import yaml
+
+pytest.importorskip("dask.distributed", reason="dask[distributed] not installed (pip install 'seapkm[design]')")
+pytest.importorskip("pyarrow", reason="pyarrow not installed (pip install 'seapkm[design]')")
+
+from pkm_references import TORSO_MODEL  # noqa: E402
+from seapkm.design_engine import read_dataset, results_folder  # noqa: E402
+from seapkm.design_run import design  # noqa: E402
+from seapkm.design_study import load_study  # noqa: E402
+
+DASK = os.path.join(os.path.dirname(sys.executable), "dask")
+START_TIMEOUT = 60.0
+N_MOTIONS = 10
+
+
+def _motion(k, duration=6.0, rate=1000):
+    return {"seapkm": 1, "kind": "sinusoid", "duration": duration, "rate": rate,
+            "amplitude": [0.01, 0.01, 0.01, 0.08 + 0.005 * k, 0.1, 0.1],
+            "omega": [1.2, 1.5, 2.0 + 0.1 * k, 1.0, 1.3, 0.9], "phase": [0, 0.4, 1.1, 0.3 * k, 2.0, 1.7]}
+
+
+def _study(folder, extra=None, motions_dir="motions"):
+    d = {
+        "seapkm": 1, "name": "tiny", "model": TORSO_MODEL, "motions": [motions_dir],
+        "variables": [
+            {"name": "K", "parameter": "stiffness", "range": {"min": 1e4, "max": 1e5, "count": 5, "scale": "log"}},
+            {"name": "M", "parameter": "motor_inertia", "values": [20, 43, 80]},
+            {"name": "D_1", "parameter": "motor_damping", "actuators": [1], "values": [0, 25, 50]},
+        ],
+        "limits": {"peak_tau": 70, "peak_deflection": 0.004},
+        "objectives": {"peak_tau": "min", "peak_deflection": "min"},
+    }
+    if extra:
+        extra(d)
+    path = os.path.join(folder, "study.yaml")
+    with open(path, "w") as f:
+        yaml.safe_dump(d, f, sort_keys=False)
+    return path
+
+
+@pytest.fixture(scope="module")
+def folder(tmp_path_factory):
+    root = tmp_path_factory.mktemp("design_engine")
+    (root / "motions").mkdir()
+    for k in range(N_MOTIONS):
+        (root / "motions" / f"m{k:02d}.yaml").write_text(yaml.safe_dump(_motion(k)))
+    return root
+
+
+def _stop(proc):
+    if proc.poll() is None:
+        proc.terminate()
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait(timeout=10)
+
+
+class Cluster:
+    """A `dask scheduler` and `dask worker` processes on 127.0.0.1, stopped by their pids."""
+
+    def __init__(self, root, n_workers=2):
+        self.root = str(root)
+        self.procs, self.workers = [], []
+        self.logs = []
+        sched_file = os.path.join(self.root, "scheduler.json")
+        self.scheduler = self._spawn("scheduler", [DASK, "scheduler", "--host", "127.0.0.1", "--port", "0",
+                                                   "--no-dashboard", "--scheduler-file", sched_file])
+        deadline = time.monotonic() + START_TIMEOUT
+        while not os.path.exists(sched_file):
+            if time.monotonic() > deadline or self.scheduler.poll() is not None:
+                raise RuntimeError(f"dask scheduler did not start: {self.log('scheduler')}")
+            time.sleep(0.1)
+        time.sleep(0.2)
+        with open(sched_file) as f:
+            self.address = json.load(f)["address"]
+        for i in range(n_workers):
+            self.workers.append(self._spawn(f"worker{i}", [
+                DASK, "worker", self.address, "--nthreads", "1", "--nworkers", "1", "--no-nanny", "--no-dashboard",
+                "--host", "127.0.0.1", "--name", f"w{i}", "--local-directory", os.path.join(self.root, f"w{i}")]))
+        self.wait_for_workers(n_workers, deadline)
+
+    def _spawn(self, name, argv):
+        log = open(os.path.join(self.root, f"{name}.log"), "w")
+        self.logs.append(log)
+        p = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=os.environ.copy())
+        self.procs.append(p)
+        return p
+
+    def log(self, name):
+        with open(os.path.join(self.root, f"{name}.log")) as f:
+            return f.read()[-2000:]
+
+    def wait_for_workers(self, n, deadline):
+        from dask.distributed import Client
+
+        with Client(self.address, timeout=START_TIMEOUT) as c:
+            while len(c.scheduler_info(n_workers=-1)["workers"]) < n:
+                if time.monotonic() > deadline:
+                    raise RuntimeError("dask workers did not connect: " + self.log("worker0"))
+                time.sleep(0.1)
+
+    def close(self):
+        for p in reversed(self.procs):
+            _stop(p)
+        for log in self.logs:
+            log.close()
+
+
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory):
+    c = Cluster(tmp_path_factory.mktemp("dask_cluster"))
+    try:
+        yield c
+    finally:
+        c.close()
+
+
+@pytest.fixture(scope="module")
+def local_run(folder):
+    out = str(folder / "local")
+    run = design(_study(str(folder)), out, workers=2, progress=False, png=False)
+    return out, run
+
+
+def _same_tables(a, b):
+    assert sorted(a) == sorted(b)
+    for k in a:
+        assert a[k].dtype == b[k].dtype, k
+        if a[k].dtype.kind == "f":
+            assert np.array_equal(a[k], b[k], equal_nan=True), k
+        else:
+            assert list(a[k]) == list(b[k]), k
+
+
+def test_local_cluster_and_separate_processes_give_identical_tables(folder, local_run, cluster):
+    out_local, run_local = local_run
+    assert run_local.stats.tasks_run == N_MOTIONS and run_local.stats.workers == 2
+    out = str(folder / "remote")
+    run = design(_study(str(folder)), out, scheduler=cluster.address, progress=False, png=False)
+    assert run.stats.tasks_run == N_MOTIONS and run.stats.workers == 2
+    a, b = read_dataset(out_local), read_dataset(out)
+    assert len(a["task"]) == N_MOTIONS * 45
+    _same_tables(a, b)
+    with open(os.path.join(out_local, "designs.csv")) as f1, open(os.path.join(out, "designs.csv")) as f2:
+        assert f1.read() == f2.read()
+
+
+def _raw_keys(out):
+    import pyarrow.parquet as pq
+
+    keys = []
+    folder = results_folder(out)
+    for name in os.listdir(folder):
+        if name.endswith(".parquet"):
+            t = pq.read_table(os.path.join(folder, name), columns=["task", "design"])
+            keys += list(zip(t.column("task").to_pylist(), t.column("design").to_pylist()))
+    return keys
+
+
+def test_killed_worker_loses_nothing_and_duplicates_nothing(folder, local_run, cluster):
+    out = str(folder / "killed")
+    study = _study(str(folder))
+    box = {}
+
+    def run():
+        try:
+            box["run"] = design(study, out, scheduler=cluster.address, progress=False, png=False)
+        except BaseException as e:  # noqa: BLE001 - reported below
+            box["error"] = e
+
+    th = threading.Thread(target=run, daemon=True)
+    th.start()
+    deadline = time.monotonic() + 60
+    parts = results_folder(out)
+    while not (os.path.isdir(parts) and any(n.endswith(".parquet") for n in os.listdir(parts))):
+        assert time.monotonic() < deadline and th.is_alive(), box
+        time.sleep(0.01)
+    victim = cluster.workers[0]
+    os.kill(victim.pid, signal.SIGKILL)
+    done_at_kill = len([n for n in os.listdir(parts) if n.endswith(".parquet")])
+    th.join(timeout=120)
+    assert not th.is_alive(), "the study did not finish after a worker was killed"
+    assert "error" not in box, box.get("error")
+    assert victim.wait(timeout=10) == -signal.SIGKILL
+    assert done_at_kill < N_MOTIONS, "the worker was killed after the study had finished"
+    keys = _raw_keys(out)
+    assert len(keys) == len(set(keys)) == N_MOTIONS * 45
+    _same_tables(read_dataset(local_run[0]), read_dataset(out))
+    again = design(study, out, scheduler=cluster.address, progress=False, png=False)
+    assert again.stats.tasks_run == 0 and again.stats.rows_written == 0
+
+
+def test_rerun_computes_only_what_is_missing(folder, local_run, cluster):
+    out = str(folder / "rerun")
+    shutil.copytree(local_run[0], out)
+    parts = sorted(n for n in os.listdir(results_folder(out)) if n.endswith(".parquet"))
+    for name in parts[:3]:
+        os.unlink(os.path.join(results_folder(out), name))
+    run = design(_study(str(folder)), out, scheduler=cluster.address, progress=False, png=False)
+    assert run.stats.tasks_run == 3 and run.stats.tasks_skipped == N_MOTIONS - 3
+    _same_tables(read_dataset(local_run[0]), read_dataset(out))
+
+    # one more value of M: only the 5 x 3 new designs of every motion are computed
+    def more(d):
+        d["variables"][1]["values"].append(60)
+
+    run = design(_study(str(folder), more), out, scheduler=cluster.address, progress=False, png=False)
+    assert run.stats.tasks_run == N_MOTIONS and run.stats.rows_written == N_MOTIONS * 15
+    keys = _raw_keys(out)
+    assert len(keys) == len(set(keys)) == N_MOTIONS * 60
+    assert len(run.table) == 60
+
+
+def test_unreachable_motion_makes_every_design_infeasible(folder, cluster):
+    d = folder / "unreachable"
+    d.mkdir()
+    (d / "ok.yaml").write_text(yaml.safe_dump(_motion(0, duration=1.0, rate=200)))
+    far = _motion(1, duration=1.0, rate=200)
+    far["offset"] = [0, 0, 0.2, 0, 0, 0]  # 0.2 m up: beyond the +-45 mm stroke
+    (d / "far.yaml").write_text(yaml.safe_dump(far))
+    out = str(folder / "unreachable_out")
+    run = design(_study(str(folder), motions_dir="unreachable"), out, scheduler=cluster.address, progress=False)
+    T = run.table
+    assert not T.feasible.any() and run.recommended is None
+    assert set(T.limiting) == {"unreachable"}
+    assert {T.motion_names[m] for m in T.limiting_motion} == {"far"}
+    data = read_dataset(out)
+    errors = set(data["error"][data["motion"] == "far"])
+    assert len(errors) == 1 and "limit" in errors.pop()
+    assert set(data["error"][data["motion"] == "ok"]) == {""}
+    assert os.path.exists(os.path.join(out, "report.html"))
+    again = design(_study(str(folder), motions_dir="unreachable"), out, scheduler=cluster.address, progress=False,
+                   report=False)
+    assert again.stats.tasks_run == 0
+
+
+def test_unreachable_scheduler_is_one_line(folder, capsys, monkeypatch):
+    import seapkm.design_engine as engine
+    from seapkm.cli import EXIT_FAILED, main
+
+    monkeypatch.setattr(engine, "CONNECT_TIMEOUT", 2.0)
+
+    code = main(["design", _study(str(folder)), "--out", str(folder / "none"), "--scheduler", "tcp://127.0.0.1:9"])
+    _, err = capsys.readouterr()
+    assert code == EXIT_FAILED and len(err.strip().splitlines()) == 1 and "--scheduler" in err, err
