@@ -45,7 +45,7 @@
   const grid = el("figure-grid");
   data.figures.forEach((f) => {
     const fig = document.createElement("figure");
-    fig.innerHTML = `<img alt="${esc(f.title)}" src="${f.src}"><figcaption><b>${esc(f.title)}</b> (${esc(f.file)}). ${esc(f.caption)}</figcaption>`;
+    fig.innerHTML = `<img alt="${esc(f.title)}" src="${f.src}"><figcaption><b>${esc(f.title)}</b> (${esc(f.file)}): ${esc(f.caption)}</figcaption>`;
     grid.appendChild(fig);
   });
   if (!data.figures.length) grid.innerHTML = "<p class='hint'>No figures (written without PNGs).</p>";
@@ -58,8 +58,7 @@
     const t = el(id);
     t.dataset.sortCol = ""; t.dataset.sortDir = "";
     t._rows = rows; t._cols = cols;
-    draw(t);
-    t.querySelectorAll("th").forEach((th, k) => th.addEventListener("click", () => sortTable(id, k)));
+    draw(t);  // draw() binds the header clicks of every rendering
   }
   function draw(t) {
     const cols = t._cols;
