@@ -140,6 +140,13 @@ class Pkm:
         n_act = sum(len(s.actuated_joints) for s in specs)
         if n_act == 0:
             fail("limbs", "no joint has 'actuated: true'")
+        counts = [len(s.actuated_joints) for s in specs]
+        odd = "; ".join(f"limbs[{l}] ({self.limb_names[l]}) has {c}" for l, c in enumerate(counts) if c != 1)
+        for key in ("stiffness", "motor_inertia", "motor_damping", "weights"):
+            v = a.get(key)
+            if isinstance(v, list) and len(v) != n_act:
+                fail(f"actuators.{key}", f"expected {n_act} numbers, one per actuated joint in limb order then "
+                     f"joint order{f' ({odd} actuated joints)' if odd else ''}, got {len(v)}")
         K = as_vector(_require(a, "stiffness", "actuators"), n_act, "actuators.stiffness")
         Mm = as_vector(_require(a, "motor_inertia", "actuators"), n_act, "actuators.motor_inertia")
         Dm = as_vector(a.get("motor_damping", [0.0] * n_act), n_act, "actuators.motor_damping")

@@ -89,7 +89,15 @@ class Sinusoid(Trajectory):
     kind = "sinusoid"
 
     def __init__(self, offset, amplitude, omega, phase, duration, rate, coordinates=None):
-        n = vector_length(amplitude, "amplitude")
+        given = {k: v for k, v in (("offset", offset), ("amplitude", amplitude), ("omega", omega), ("phase", phase))
+                 if v is not None}
+        lengths = {k: vector_length(v, k) for k, v in given.items()}
+        # the coordinates' count is the length most vectors agree on; the odd one out is named
+        n = max(sorted(set(lengths.values())), key=lambda m: sum(1 for v in lengths.values() if v == m))
+        for k, m in lengths.items():
+            if m != n:
+                others = ", ".join(o for o in lengths if lengths[o] == n)
+                fail(k, f"expected {n} numbers (one per task coordinate, as {others}), got {m}")
         self.dof = n
         self.coordinates = None if coordinates is None else parse_coordinates(coordinates, n)
         self.offset = as_vector([0.0] * n if offset is None else offset, n, "offset")

@@ -140,7 +140,7 @@ def test_shipped_torso_model_is_what_its_generator_builds():
     assert d is None, f"recupera_torso.yaml is stale: {d} (rerun make_recupera_torso.py)"
 
 
-@pytest.mark.parametrize("name", sorted(f for f in os.listdir(TRAJ_DIR) if f.endswith(".yaml")))
+@pytest.mark.parametrize("name", sorted(f for f in os.listdir(TRAJ_DIR) if f.startswith("torso") and f.endswith(".yaml")))
 def test_shipped_trajectories_solve_within_stroke_limits(name):
     model = torso_model()
     traj = seapkm.load_trajectory(os.path.join(TRAJ_DIR, name))

@@ -71,14 +71,12 @@ def same_sense_hexapod():
                                 platform_angles=plat, home_height=0.4)
 
 
-def test_singular_configuration_raises_with_condition_number():
-    model = same_sense_hexapod()
-    with pytest.raises(seapkm.SolveError, match="condition number"):
-        seapkm.Solver(model).solve_task(np.zeros((5, 6)))
-    traj = seapkm.Sinusoid([0] * 6, [0.01] * 6, [1] * 6, [0] * 6, duration=1.0, rate=10)
-    with pytest.raises(seapkm.SolveError, match="condition number") as info:
-        seapkm.solve(model, traj)
-    assert "t = " in str(info.value)
+def test_model_singular_at_home_is_rejected_with_condition_number():
+    """The load-time topology check: locking the actuators must fix the platform (J_IK of full rank)."""
+    with pytest.raises(seapkm.ModelError, match="condition number") as info:
+        same_sense_hexapod()
+    msg = str(info.value)
+    assert "actuators" in msg and "free along the task direction" in msg, msg
 
 
 def test_max_condition_option_fails_the_torso_naming_the_condition_number():
@@ -152,13 +150,14 @@ def test_model_file_axis_with_two_numbers(tmp_path):
 
 
 def test_model_file_missing_actuated_flag(tmp_path):
+    """A limb without an actuator is a passive limb; the six actuator entries then do not match."""
     msg = load_error(tmp_path, lambda s: s["limbs"][1]["joints"][2].pop("actuated"))
-    assert "limbs[1].joints" in msg and "actuated" in msg and "found 0" in msg
+    assert "actuators.stiffness" in msg and "expected 5" in msg and "limbs[1] (leg2) has 0" in msg, msg
 
 
 def test_model_file_two_actuated_joints(tmp_path):
     msg = load_error(tmp_path, lambda s: s["limbs"][3]["joints"][0].update(actuated=True))
-    assert "limbs[3].joints" in msg and "found 2" in msg
+    assert "expected 7" in msg and "limbs[3] (leg4) has 2" in msg, msg
 
 
 def test_model_file_negative_stiffness(tmp_path):
@@ -238,7 +237,7 @@ def test_trajectory_unknown_kind(tmp_path):
 
 def test_trajectory_wrong_length_amplitude(tmp_path):
     msg = traj_error(tmp_path, {**SINUSOID, "amplitude": [0.01] * 5})
-    assert "amplitude: expected 6 numbers" in msg
+    assert "amplitude: expected 6 numbers" in msg and "got 5" in msg
 
 
 def test_trajectory_negative_duration(tmp_path):
