@@ -2,7 +2,8 @@
 
     python benchmarks/run.py [--quick] [--out benchmarks/results.json]
 
-Per model (the Recupera torso 6-UPS and a seeded random 6-UPS), on 10^4 samples of a trajectory:
+Per model (the Recupera torso 6-UPS, a seeded random 6-UPS and the planar 3-RRR of examples/models),
+on 10^4 samples of a trajectory (the Pinocchio route for the two hexapods only):
   seapkm_u_ns, seapkm_full_ns, finite_difference_full_ns   C++ (benchmarks/bench_seapkm.cpp),
       single thread, median over blocks of 64 samples after a warm-up pass (portable x86-64 build)
   seapkm_u_native_ns, seapkm_full_native_ns   the same, built with -DSEAPKM_NATIVE=ON
@@ -57,6 +58,13 @@ def torso():
     model = seapkm.load_model(os.path.join(ROOT, "examples", "models", "recupera_torso.yaml"))
     traj = seapkm.load_trajectory(os.path.join(ROOT, "examples", "trajectories", "torso_rehab.yaml"))
     return "recupera_torso", model, traj
+
+
+def planar_3rrr():
+    """The planar 3-RRR of examples/models (task x, y, c; limbs of three revolutes, left inverses)."""
+    model = seapkm.load_model(os.path.join(ROOT, "examples", "models", "planar_3rrr.yaml"))
+    traj = seapkm.load_trajectory(os.path.join(ROOT, "examples", "trajectories", "planar_3rrr_circle.yaml"))
+    return "planar_3rrr", model, traj
 
 
 def random_ups(seed: int = 7):
@@ -242,6 +250,12 @@ def bench_model(name, model, traj, exe, work, quick, exe_native=None):
     entry["python_batch_ns_per_sample"] = statistics.median(times) / len(t) * 1e9
     entry["python_batch_overhead"] = entry["python_batch_ns_per_sample"] / entry["seapkm_full_ns"] - 1.0
 
+    fd_du, fd_d2u = finite_difference_accuracy(out, t)
+    entry["finite_difference_du_rel_err"] = fd_du
+    entry["finite_difference_d2u_rel_err"] = fd_d2u
+    if model.task_dof != 6 or model.n_actuators != 6:
+        # the Pinocchio route below is written for the hexapod's A u = b
+        return entry
     n_pin = 100 if quick else 600
     # a contiguous window: the central difference of du needs the neighbours
     start = len(t) // 3
@@ -250,9 +264,6 @@ def bench_model(name, model, traj, exe, work, quick, exe_native=None):
     entry["pinocchio_full_ns"] = pin_ns
     entry["pinocchio_du_rel_err"] = rel(du_p, out["du"][idx])
     entry["pinocchio_d2u_rel_err"] = rel(d2u_p, out["d2u"][idx])
-    fd_du, fd_d2u = finite_difference_accuracy(out, t)
-    entry["finite_difference_du_rel_err"] = fd_du
-    entry["finite_difference_d2u_rel_err"] = fd_d2u
     entry["speedup_vs_pinocchio"] = pin_ns / entry["seapkm_full_ns"]
     return entry
 
@@ -300,7 +311,7 @@ def main(argv=None) -> int:
             print(f"native build failed ({e}); portable figures only", file=sys.stderr)
     work = os.path.join(args.build_dir, "data")
     os.makedirs(work, exist_ok=True)
-    results = [bench_model(*make(), exe, work, args.quick, exe_native) for make in (torso, random_ups)]
+    results = [bench_model(*make(), exe, work, args.quick, exe_native) for make in (torso, random_ups, planar_3rrr)]
     with open(args.out, "w", encoding="utf-8") as f:
         json.dump(results, f, indent=2)
         f.write("\n")

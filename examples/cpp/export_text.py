@@ -22,19 +22,22 @@ def _nums(values) -> str:
 
 
 def model_text(model: seapkm.Pkm) -> str:
-    """The model file text: the same numbers the Python package gives the C++ model."""
+    """The model file text (version 2): the same numbers the Python package gives the C++ model."""
     d = model.spec
     home = model.platform_home
     p = d["platform"]
-    lines = ["seapkm_model 1", f"gravity {_nums(model.gravity)}",
+    task = [seapkm.pkm.TASK_NAMES.index(c) for c in model.task]
+    lines = ["seapkm_model 2", f"gravity {_nums(model.gravity)}",
              f"platform_home {_nums(home[:3, :3])} {_nums(home[:3, 3])}",
              f"platform_body {float(p['mass'])!r} {_nums(p.get('com', [0, 0, 0]))} "
              f"{_nums(p.get('inertia', np.zeros((3, 3))))}",
+             f"task {len(task)} {' '.join(str(k) for k in task)}",
              f"limbs {len(d['limbs'])}"]
     for l, limb in enumerate(d["limbs"]):
         attach = f"1 {_nums(limb['attach'])}" if "attach" in limb else "0"
         name = model.limb_names[l].replace(" ", "_")
-        lines.append(f"limb {name} {model.actuated[l]} {len(limb['joints'])} {attach}")
+        acts = [k for m, k in model.actuators if m == l]
+        lines.append(f"limb {name} {len(acts)} {' '.join(str(k) for k in acts)} {len(limb['joints'])} {attach}")
         for k, j in enumerate(limb["joints"]):
             s = joint_spec(j, f"limbs[{l}].joints[{k}]")
             kind = "revolute" if j["type"] == "revolute" else "prismatic"
@@ -42,8 +45,15 @@ def model_text(model: seapkm.Pkm) -> str:
         for k, b in enumerate(limb["bodies"]):
             s = body_spec(b, f"limbs[{l}].bodies[{k}]")
             lines.append(f"  body {float(s.mass)!r} {_nums(s.com)} {_nums(s.inertia)}")
-    for i in range(model.n_limbs):
+    lines.append(f"actuators {model.n_actuators}")
+    for i in range(model.n_actuators):
         lines.append(f"actuator {_nums([model.stiffness[i], model.motor_inertia[i], model.motor_damping[i]])}")
+    a = d["actuators"]
+    if a.get("redundancy") == "minimum-norm":
+        w = a.get("weights", [])
+        lines.append(f"redundancy minimum-norm {len(w)} {_nums(w)}".rstrip())
+    else:
+        lines.append("redundancy none")
     return "\n".join(lines) + "\n"
 
 
@@ -53,11 +63,13 @@ def write_model_text(model: seapkm.Pkm, path: str) -> None:
 
 
 def write_task_samples(t, x, path: str) -> None:
-    """t (N,), x (N, 5, 6) task coordinates and derivatives."""
+    """t (N,), x (N, 5, D) task coordinates and derivatives (version 2 of the format)."""
     t = np.asarray(t, float)
-    x = np.asarray(x, float).reshape(len(t), 30)
+    x = np.asarray(x, float)
+    D = x.shape[2]
+    x = x.reshape(len(t), 5 * D)
     with open(path, "w", encoding="utf-8") as f:
-        f.write(f"seapkm_task_samples 1\n{len(t)}\n")
+        f.write(f"seapkm_task_samples 2\n{len(t)}\n{D}\n")
         np.savetxt(f, np.column_stack([t, x]), fmt="%.17g")
 
 

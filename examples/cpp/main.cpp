@@ -11,6 +11,7 @@
 // each 1 ms tick as a real loop would; without it the ticks run back to back.
 #include <algorithm>
 #include <chrono>
+#include <optional>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -46,15 +47,29 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;
   }
-  const seapkm::PkmModel model = spec.build();  // shared by all threads of a controller
-  seapkm::PkmData data(model);                  // one per thread
+  std::optional<seapkm::PkmModel> built;
+  try {
+    built.emplace(spec.build());  // validates the model and its topology
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s: %s\n", argv[1], e.what());
+    return 1;
+  }
+  const seapkm::PkmModel& model = *built;  // shared by all threads of a controller
+  if (samples.task_dof != model.task_dof) {
+    std::fprintf(stderr, "error: %s has %d task coordinates per sample, the model %d\n", argv[2], samples.task_dof,
+                 model.task_dof);
+    return 1;
+  }
+  seapkm::PkmData data(model);  // one per thread
   const seapkm::PkmOptions options;
 
   using Clock = std::chrono::steady_clock;
   const auto period = std::chrono::microseconds(1000);
   auto next = Clock::now();
   double worst_us = 0.0, total_us = 0.0;
-  std::printf("# t tau_1 tau_2 tau_3 tau_4 tau_5 tau_6\n");
+  std::printf("# t");
+  for (int i_a = 0; i_a < model.n_actuators; ++i_a) std::printf(" tau_%d", i_a + 1);
+  std::printf("\n");
   for (size_t i = 0; i < samples.x.size(); ++i) {
     // one tick: no allocation, no locks, no I/O inside solve_task_sample
     const auto t0 = Clock::now();
@@ -69,7 +84,7 @@ int main(int argc, char** argv) {
     }
     if (i % every == 0) {
       std::printf("%.6f", samples.t[i]);
-      for (int l = 0; l < model.L; ++l) std::printf(" %.12e", data.tau[l]);
+      for (int i_a = 0; i_a < model.n_actuators; ++i_a) std::printf(" %.12e", data.tau[i_a]);
       std::printf("\n");
     }
     if (realtime) {
