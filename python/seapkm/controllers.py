@@ -7,7 +7,7 @@ their own (nominal) model; the plant may differ (mass mismatch).
 - ``sea-feedforward``: tau(t) of the PKM core along the reference (u, du, d2u through the SEA model).
 - ``rigid-feedforward``: tau = u + M_m d2theta_a + D_m dtheta_a, as if the springs were rigid.
 - ``pd``: sea-feedforward plus a motor-side PD around the SEA reference q_m, dq_m.
-- ``flatness``: the flatness-based law of algorithm.md section 8, x^(4) replaced by
+- ``flatness``: the flatness-based law of docs/theory.md section 8, x^(4) replaced by
   nu = x_d^(4) + sum_j K_j (x_d^(j) - x^(j)) with x..x^(3) reconstructed from the plant state,
   plus integral action by default.
 - ``zero``: tau = 0 (the passive system).
@@ -142,7 +142,7 @@ def pole_placement_gains(pole: float, order: int = 4) -> np.ndarray:
 
 
 class Flatness(Controller):
-    """Flatness-based tracking law (algorithm.md section 8), optionally with integral action.
+    """Flatness-based tracking law (docs/theory.md section 8), optionally with integral action.
 
     With pure springs the platform coordinates x are flat outputs and tau is affine in x^(4).
     From the plant state the nominal model reconstructs x, dx (pose, twist), x^(2) (dV_p from the

@@ -35,7 +35,7 @@ Construction (`to_mjcf`):
   the motor joint and -1 on the actuated joint), ``stiffness`` K and rest length 0 gives
   u = K (q_m - theta_a) on the actuated joint and -u on the motor. The ``<motor>`` actuators then
   act on the motor joints (their control is tau), not on the leg joints. Equations reproduced:
-  M_m d2q_m + D_m dq_m + u = tau, u = K (q_m - theta_a) (algorithm.md section 8).
+  M_m d2q_m + D_m dq_m + u = tau, u = K (q_m - theta_a) (docs/theory.md section 8).
 - Contacts off, gravity the model's, no joint limits (seapkm checks its stroke limits itself).
   Light visual geoms (no mass, no collision) are added for viewing only.
 

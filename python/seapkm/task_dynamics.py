@@ -1,6 +1,6 @@
 """Task-space equations of motion of a PKM, from the recursive inverse dynamics of the C++ core.
 
-The solver's assembly is ``A u = b`` (algorithm.md section 7) with ``A = J_a^T`` and
+The solver's assembly is ``A u = b`` (docs/theory.md section 7) with ``A = J_a^T`` and
 ``b = W_p + sum_l J_l^-T Q_l`` evaluated from the platform pose ``C_p`` and body twist derivatives.
 ``b`` is affine in the platform's body acceleration ``dV_p``:
 
@@ -139,7 +139,7 @@ def _rot(k, q):
 def euler_body_rates(th, dth, d2th, d3th):
     """Body angular velocity and its first two derivatives of R = Rx(a) Ry(b) Rz(c).
 
-    The forward recursion of algorithm.md section 3 (angular parts) on the chain of three
+    The forward recursion of docs/theory.md section 3 (angular parts) on the chain of three
     rotations about their own x, y, z axes: (omega, domega, d2omega), each (3,).
     """
     w = np.zeros(3)

@@ -249,7 +249,7 @@ TEST(Pkm, StaticActuatorForcesSatisfyVirtualWork) {
 }
 
 TEST(Pkm, PlatformLumpedIntoALimbGivesTheSameForces) {
-  // algorithm.md section 2: the platform as a separate body or lumped into any limb's terminal body
+  // docs/theory.md section 2: the platform as a separate body or lumped into any limb's terminal body
   Fixture sep;
   GoughStewartOptions opt;
   opt.lump_platform_into_limb0 = true;

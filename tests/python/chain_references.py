@@ -221,7 +221,7 @@ def stencil_apply(values: np.ndarray, n_samples: int, h: float, stencil) -> np.n
 
 
 # ----------------------------------------------------------------------------------------------
-# Lie-group helpers (numpy, from the formulas in algorithm.md section 1)
+# Lie-group helpers (numpy, from the formulas in docs/theory.md section 1)
 
 
 def skew(a) -> np.ndarray:

@@ -1,5 +1,5 @@
 // Actuator forces u, du, d2u of a PKM along a platform motion by the recursive algorithm
-// (algorithm.md sections 5-7; Mueller, Kumar, Kordik, RA-L 2023): per limb the fourth-order
+// (docs/theory.md sections 5-7; Mueller, Kumar, Kordik, RA-L 2023): per limb the fourth-order
 // inverse kinematics and the inverse dynamics with its derivatives, the platform's Newton-Euler
 // wrench, and one LU of the actuator matrix A = [J_l^-T e_a]:
 //   A u = b,  A du = db - dA u,  A d2u = d2b - 2 dA du - d2A u,   b = W_p + sum_l J_l^-T Q_l.

@@ -1,5 +1,5 @@
 // Recursive Newton-Euler inverse dynamics of a serial chain and its first and second time
-// derivatives, body-fixed (algorithm.md section 5; Mueller, Kumar, Kordik, RA-L 2023).
+// derivatives, body-fixed (docs/theory.md sections 5 and 6; Mueller, Kumar, Kordik, RA-L 2023).
 //   W_k  = Ad_{C_k+1,k}^T W_k+1 + M_k dV_k - ad_{V_k}^T M_k V_k,    Q_k = X_k^T W_k
 // and the derivatives from d/dt Ad_{C_k+1,k}^T = -dq_k+1 Ad^T ad_{X_k+1}^T.
 #pragma once

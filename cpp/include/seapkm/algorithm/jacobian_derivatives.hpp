@@ -1,5 +1,5 @@
 // Jacobian of the terminal body in its own frame, V_n = J dq with J_k = Ad_{C_n^-1 C_k} X_k, and its
-// time derivatives up to third order by the Lie-bracket recursion (algorithm.md section 3):
+// time derivatives up to third order by the Lie-bracket recursion (docs/theory.md section 3):
 //   dJ_k = ad_{J_k} S_k,  d2J_k = ad_{dJ_k} S_k + ad_{J_k} dS_k,
 //   d3J_k = ad_{d2J_k} S_k + 2 ad_{dJ_k} dS_k + ad_{J_k} d2S_k,   S_k = sum_{j>k} J_j dq_j.
 #pragma once

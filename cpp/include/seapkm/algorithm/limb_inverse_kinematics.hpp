@@ -1,6 +1,6 @@
 // Limb inverse kinematics: joint values of one limb that put its terminal frame at the platform
 // pose (closed form for U-P-S limbs, warm-started Newton otherwise), then the joint velocities,
-// accelerations, jerks and snaps from the platform twist derivatives (algorithm.md section 4):
+// accelerations, jerks and snaps from the platform twist derivatives (docs/theory.md section 4):
 //   dq  = J^-1 V_p,                 d2q = J^-1 (dV_p - dJ dq),
 //   d3q = J^-1 (d2V_p - 2 dJ d2q - d2J dq),
 //   d4q = J^-1 (d3V_p - 3 dJ d3q - 3 d2J d2q - d3J dq)      with one LU of J for all orders.

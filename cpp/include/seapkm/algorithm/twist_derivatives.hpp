@@ -1,5 +1,5 @@
 // Body-fixed twists of all bodies and their time derivatives up to third order (forward recursion,
-// algorithm.md section 3), from d/dt Ad_{C_k,k-1} = -dq_k ad_{X_k} Ad_{C_k,k-1}.
+// docs/theory.md section 3), from d/dt Ad_{C_k,k-1} = -dq_k ad_{X_k} Ad_{C_k,k-1}.
 #pragma once
 
 #include "seapkm/algorithm/forward_kinematics.hpp"
