@@ -9,7 +9,7 @@
 - `mechanical_energy`: kinetic + potential energy of every limb body and the platform computed from
   body poses (limb FK of the solver) and the model dict only, velocities by finite differences.
 
-Everything here is written from the definitions in ../shared/reference/algorithm.md, not from the
+Everything here is written from the definitions in docs/theory.md, not from the
 library's code paths: the library is only asked for what the tests compare against.
 """
 
