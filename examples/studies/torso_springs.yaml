@@ -27,3 +27,9 @@ limits:                            # per leg; one number for all legs or a list 
 objectives:                        # the trade-off: low motor force against stiff springs (small
   peak_tau: min                    # deflections: a stiffer, better-damped position loop)
   peak_deflection: min
+closed_loop:                       # the best candidates in simulation, with a model error
+  controller: flatness             # seapkm simulate's flatness-based tracking law (docs/simulation.md)
+  mass_scale: 1.05                 # the plant is 5 % heavier than the model the controller uses
+  duration: 1.0                    # s simulated, on the motion that limits each candidate most
+  rate: 100
+  candidates: 3                    # the recommended design and the next two on the Pareto front

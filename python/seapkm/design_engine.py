@@ -235,6 +235,34 @@ class _Progress:
             sys.stderr.flush()
 
 
+class LazyClient:
+    """The Dask client of a run, started on first use (a rerun with nothing to compute starts no
+    cluster); close() stops what it started."""
+
+    def __init__(self, scheduler=None, workers=None):
+        self.scheduler, self.workers = scheduler, workers
+        self.client = self.cluster = None
+
+    def __call__(self):
+        if self.client is None:
+            self.client, self.cluster = _client(self.scheduler, self.workers)
+        return self.client
+
+    def n_workers(self):
+        if self.client is None:
+            return 0
+        if self.cluster is not None:
+            return len(self.cluster.workers)
+        return len(self.client.scheduler_info(n_workers=-1)["workers"])
+
+    def close(self):
+        if self.client is not None:
+            self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+        self.client = self.cluster = None
+
+
 def _client(scheduler, workers):
     try:
         from dask.distributed import Client, LocalCluster
@@ -254,8 +282,10 @@ def _client(scheduler, workers):
 
 
 def run_tasks(study: Study, out: str, scheduler: str | None = None, workers: int | None = None,
-              progress: bool | None = None) -> EngineStats:
-    """Run the study's missing tasks on Dask and stream their rows to OUT/results/."""
+              progress: bool | None = None, client: LazyClient | None = None) -> EngineStats:
+    """Run the study's missing tasks on Dask and stream their rows to OUT/results/.
+
+    client: a LazyClient to use (and leave open) instead of one made and closed here."""
     try:
         import pyarrow  # noqa: F401
     except ImportError:
@@ -270,14 +300,15 @@ def run_tasks(study: Study, out: str, scheduler: str | None = None, workers: int
         stats.seconds = time.perf_counter() - start
         return stats
     show = sys.stderr.isatty() if progress is None else progress
-    client, cluster = _client(scheduler, workers)
+    own = client is None
+    lazy = LazyClient(scheduler, workers) if own else client
     failures = []
     try:
         from dask.distributed import as_completed
 
-        stats.scheduler = client.scheduler.address if scheduler else "LocalCluster"
-        stats.workers = len(client.scheduler_info(n_workers=-1)["workers"]) if scheduler else \
-            len(cluster.workers)
+        client = lazy()
+        stats.scheduler = client.scheduler.address if lazy.cluster is None else "LocalCluster"
+        stats.workers = lazy.n_workers()
         K, M, D = sea
         if 3 * K.nbytes > 2_000_000:
             # a large SEA grid goes to every worker once (a replica per worker: losing a worker
@@ -307,9 +338,8 @@ def run_tasks(study: Study, out: str, scheduler: str | None = None, workers: int
             bar.step()
         bar.close()
     finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+        if own:
+            lazy.close()
     stats.seconds = time.perf_counter() - start
     if failures:
         raise DesignError(f"{len(failures)} of {len(todo)} tasks failed (their rows are missing; rerun to retry): "

@@ -24,7 +24,7 @@ import numpy as np
 from seapkm.design_study import METRICS
 from seapkm.io_utils import atomic_write_bytes, atomic_write_text
 
-__all__ = ["write_design_report", "write_designs_csv", "metric_unit", "MAX_TABLE_ROWS"]
+__all__ = ["write_design_report", "write_designs_csv", "write_closed_loop_csv", "metric_unit", "MAX_TABLE_ROWS"]
 
 _ASSETS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "assets")
 MAX_TABLE_ROWS = 500  # rows of each table in report.html (designs.csv has them all)
@@ -57,6 +57,20 @@ def write_designs_csv(path: str, study, T) -> str:
                 else "", repr(float(T.min_margin[d]))]
         row += [repr(float(T.worst[k][d])) for k in METRICS]
         row += [repr(float(T.utilisation[d, j])) for j in range(len(T.limit_names))]
+        lines.append(",".join(row))
+    atomic_write_text(path, "\n".join(lines) + "\n")
+    return path
+
+
+def write_closed_loop_csv(path: str, study, T) -> str:
+    """One row per closed-loop run: rank, variables, motion, errors, lost_at, stable, error."""
+    cols = ["rank"] + list(T.variable_names) + ["motion", "max_pos_err", "max_rot_err", "final_pos_err",
+                                                "final_rot_err", "lost_at", "stable", "error"]
+    lines = [",".join(cols)]
+    for r in T.closed_loop:
+        row = [str(r["rank"] + 1)] + [repr(float(x)) for x in T.values[r["design_index"]]] + [r["motion"]]
+        row += [repr(float(r[k])) for k in ("max_pos_err", "max_rot_err", "final_pos_err", "final_rot_err", "lost_at")]
+        row += [str(int(r["stable"])), '"' + r["error"].replace('"', "'") + '"']
         lines.append(",".join(row))
     atomic_write_text(path, "\n".join(lines) + "\n")
     return path
@@ -268,6 +282,14 @@ def _report_data(study, T, stats, figures):
         "infeasible": [_design_row(T, d) for d in bad],
         "infeasible_total": int((~T.feasible).sum()),
         "motions": T.motion_names,
+        "closed_loop": [{"values": [_num(x) for x in T.values[r["design_index"]]], "rank": r["rank"] + 1,
+                         "motion": r["motion"], "max_pos_err": _num(r["max_pos_err"]),
+                         "max_rot_err": _num(r["max_rot_err"]), "final_pos_err": _num(r["final_pos_err"]),
+                         "lost_at": _num(r["lost_at"]), "stable": bool(r["stable"]), "error": r["error"]}
+                        for r in getattr(T, "closed_loop", [])],
+        "closed_loop_settings": None if study.closed_loop is None else {
+            **study.closed_loop.settings(), "max_error": None if study.closed_loop.max_error is None else
+            [_num(x) for x in study.closed_loop.max_error]},
         "figures": [{"title": t, "src": _data_uri(p), "caption": c, "file": os.path.basename(p)} for t, p, c in figures],
     }
 
@@ -288,6 +310,8 @@ def render_design_html(data: dict) -> str:
 def write_design_report(folder: str, study, T, stats, png: bool = True) -> list:
     """designs.csv, the PNGs and report.html in folder; returns the written paths."""
     paths = [write_designs_csv(os.path.join(folder, "designs.csv"), study, T)]
+    if getattr(T, "closed_loop", None):
+        paths.append(write_closed_loop_csv(os.path.join(folder, "closed_loop.csv"), study, T))
     figures = []
     if png:
         plt = _pyplot()

@@ -45,9 +45,21 @@ def design(study, out: str, *, motions=(), model=None, scheduler: str | None = N
 
     if not isinstance(study, Study):
         study = load_study(study, extra_motions=motions, model_path=model)
+    from seapkm.design_engine import LazyClient
+
     os.makedirs(out, exist_ok=True)
-    stats = run_tasks(study, out, scheduler=scheduler, workers=workers, progress=progress)
-    table = analyse(study, out)
+    client = LazyClient(scheduler, workers)
+    try:
+        stats = run_tasks(study, out, progress=progress, client=client)
+        table = analyse(study, out)
+        table.closed_loop = []
+        if study.closed_loop is not None:
+            from seapkm.design_closed_loop import run_closed_loop
+
+            table.closed_loop = run_closed_loop(study, out, table, client)
+        stats.workers = stats.workers or client.n_workers()
+    finally:
+        client.close()
     paths = []
     if report:
         from seapkm.design_report import write_design_report
@@ -94,6 +106,14 @@ def print_design_summary(run: DesignRun, file=None) -> None:
         unit = metric_unit(name, s.actuated_types[act] if act >= 0 else "prismatic")
         print(f"    {name:<20} {_fmt(value, unit):>14} of {_fmt(limit, unit):<12} margin {100 * margin:5.1f} %"
               f"  ({motion}, actuator {act + 1})", file=file)
+    for r in getattr(T, "closed_loop", []):
+        vals = ", ".join(f"{k} {_fmt(v)}" for k, v in T.design(r["design_index"]).items())
+        state = "stable" if r["stable"] else ("failed: " + r["error"] if r["error"] else
+                                              (f"lost at t = {r['lost_at']:.3g} s" if np.isfinite(r["lost_at"])
+                                               else "above max_error"))
+        print(f"  closed loop ({s.closed_loop.controller}, masses x{s.closed_loop.mass_scale:g}) {vals} on "
+              f"{r['motion']}: max error {1e3 * r['max_pos_err']:.3g} mm, {1e3 * r['max_rot_err']:.3g} mrad, {state}",
+              file=file)
 
 
 def _cmd_design(args) -> int:

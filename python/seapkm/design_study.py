@@ -48,7 +48,7 @@ MAX_TASKS = 1_000_000       # geometries x motions
 MAX_MOTIONS = 100_000
 
 _TOP_KEYS = {"seapkm", "kind", "name", "description", "model", "builder", "motions", "variables", "limits",
-             "objectives", "solver", "recommend"}
+             "objectives", "solver", "recommend", "closed_loop"}
 _VARIABLE_KEYS = {"name", "parameter", "actuators", "values", "range"}
 _RANGE_KEYS = {"min", "max", "count", "scale"}
 _BUILDER_KEYS = {"type", "parameters"}
@@ -158,6 +158,8 @@ class Study:
         self.limits = {}                # metric -> (L,) limit
         self.objectives = []            # (name, "min" | "max")
         self.solver = {"max_condition": 1e8, "check_joint_limits": True}
+        self.recommend = "margin"
+        self.closed_loop = None         # seapkm.design_closed_loop.ClosedLoop when the study asks for it
 
     # -- grids -------------------------------------------------------------------------------------
     @property
@@ -521,6 +523,12 @@ def study_from_dict(d: dict, base_dir: str = ".", extra_motions=(), model_path=N
         s.recommend = rec
     else:
         s.recommend = "margin"
+
+    if "closed_loop" in d:
+        from seapkm.design_closed_loop import parse_closed_loop
+
+        s.closed_loop = parse_closed_loop(d["closed_loop"], "closed_loop", [m.name for m in s.motions], _number,
+                                          _whole, _fail, _mapping)
 
     # every geometry must build (checked here so that no worker meets a bad model)
     if s.builder is not None:

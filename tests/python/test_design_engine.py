@@ -11,7 +11,9 @@ process ids) at the end. On a small torso study (10 motions of 6000 samples, 45 
 - a rerun after part files were lost recomputes exactly those tasks; adding values to a variable
   computes only the new designs;
 - a motion the mechanism cannot perform gives rows with the solver's message and makes every
-  design infeasible, limited by that motion ("unreachable").
+  design infeasible, limited by that motion ("unreachable");
+- the closed-loop evaluation of the best candidates runs once per (candidate, motion) and is
+  skipped by a rerun.
 
 Runtime about 40 s on two cores (cluster start-up, three runs of the study, a local cluster).
 """
@@ -276,3 +278,26 @@ def test_unreachable_scheduler_is_one_line(folder, capsys, monkeypatch):
     code = main(["design", _study(str(folder)), "--out", str(folder / "none"), "--scheduler", "tcp://127.0.0.1:9"])
     _, err = capsys.readouterr()
     assert code == EXIT_FAILED and len(err.strip().splitlines()) == 1 and "--scheduler" in err, err
+
+
+def test_closed_loop_candidates_run_once(folder, cluster):
+    def closed(d):
+        d["variables"] = d["variables"][:2]
+        d["closed_loop"] = {"controller": "flatness", "mass_scale": 1.05, "duration": 0.2, "rate": 50,
+                            "candidates": 2, "motions": ["m00"], "max_error": {"position": 0.01}}
+
+    out = str(folder / "closed")
+    path = _study(str(folder), closed)
+    run = design(path, out, scheduler=cluster.address, progress=False, png=False)
+    rows = run.table.closed_loop
+    assert len(rows) == 2 and [r["rank"] for r in rows] == [0, 1]
+    assert rows[0]["design_index"] == run.table.recommended
+    for r in rows:
+        assert r["error"] == "" and r["stable"] and 0 < r["max_pos_err"] < 0.01
+    assert os.path.exists(os.path.join(out, "closed_loop.csv"))
+    with open(os.path.join(out, "report.html")) as f:
+        assert '"closed_loop":[{' in f.read()
+    t0 = time.perf_counter()
+    again = design(path, out, scheduler=cluster.address, progress=False, png=False)
+    assert [r["max_pos_err"] for r in again.table.closed_loop] == [r["max_pos_err"] for r in rows]
+    assert again.stats.tasks_run == 0 and time.perf_counter() - t0 < 10

@@ -4,7 +4,8 @@ browser: Debian's chromium driven by Playwright, as tests/python/test_report_bro
 The study runs end to end first (`seapkm design ... --workers 2`, 31 motions, 405 designs). Checks:
 no console errors, no request other than the file itself, every figure decodes and is not blank,
 the recommended design shows its margins for every limit, the Pareto and infeasible tables hold
-the designs of designs.csv, sorting a column orders it, the limiting-figure filter filters.
+the designs of designs.csv, sorting a column orders it, the limiting-figure filter filters, the
+closed-loop runs of the three best candidates are listed.
 Skipped (with the reason) when chromium, playwright or Dask is absent. Runtime about 20 s.
 """
 
@@ -128,3 +129,13 @@ def test_sorting_and_filtering(page):
     shown = page.locator("#infeasible-table tbody td:nth-child(4)").all_inner_texts()
     assert 0 < len(shown) < total and set(shown) == {options[1]}
     assert page.console_errors == []
+
+
+def test_closed_loop_table(page, out):
+    assert page.locator("#closed-loop").is_visible()
+    with open(os.path.join(out, "closed_loop.csv")) as f:
+        runs = list(csv.DictReader(f))
+    assert len(runs) == 3 and runs[0]["rank"] == "1"
+    assert page.locator("#closed-loop-table tbody tr").count() == 3
+    stable = page.locator("#closed-loop-table tbody td:last-child").all_inner_texts()
+    assert stable == ["yes" if r["stable"] == "1" else stable[k] for k, r in enumerate(runs)]

@@ -140,6 +140,18 @@ HOSTILE = [
     (_set("solver", {"check_joint_limits": "yes"}), "solver.check_joint_limits: expected true or false"),
     (_set("solver", {"tolerance": 1}), "solver.tolerance: unknown field"),
     (_set("recommend", "cheapest"), "recommend: expected 'margin' or one of the objectives"),
+    (_set("closed_loop", {"controller": "magic"}), "closed_loop.controller: expected one of"),
+    (_set("closed_loop", {"gains": {"pole": "fast"}}), "closed_loop.gains.pole: expected a number"),
+    (_set("closed_loop", {"gains": {"bandwidth": 3}}), "closed_loop.gains.bandwidth: unknown field"),
+    (_set("closed_loop", {"mass_scale": 0}), "closed_loop.mass_scale: must be positive"),
+    (_set("closed_loop", {"duration": 1e9}), "closed_loop.duration: at most 3600 s"),
+    (_set("closed_loop", {"offset": [0, 0]}), "closed_loop.offset: expected 6 numbers"),
+    (_set("closed_loop", {"candidates": 0}), "closed_loop.candidates: expected a whole number in 1..1000"),
+    (_set("closed_loop", {"motions": ["nope"]}), "closed_loop.motions[0]: no motion named 'nope'"),
+    (_set("closed_loop", {"motions": []}), "closed_loop.motions: expected a non-empty list"),
+    (_set("closed_loop", {"max_error": {"position": NAN}}), "closed_loop.max_error.position: expected a finite"),
+    (_set("closed_loop", {"max_error": {"speed": 1}}), "closed_loop.max_error.speed: unknown field"),
+    (_set("closed_loop", "yes"), "closed_loop: expected a mapping"),
 ]
 
 

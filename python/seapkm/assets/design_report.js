@@ -101,5 +101,20 @@
     t._rows = filter.value ? allBad.filter((r) => r.limiting === filter.value) : allBad;
     draw(t);
   });
+  // closed-loop runs of the best candidates
+  const cl = data.closed_loop_settings;
+  if (cl && data.closed_loop.length) {
+    el("closed-loop").hidden = false;
+    el("closed-loop-hint").textContent = `Controller ${cl.controller}, plant masses × ${cl.mass_scale} (the model error), ` +
+      `${cl.duration} s simulated per run${cl.max_error ? ", stable also requires errors within " + cl.max_error[0] + " m and " + cl.max_error[1] + " rad" : ""}. ` +
+      "Stable: tracking not lost (errors below 0.05 m and 0.5 rad) over the run.";
+    const clCols = [{ name: "rank", get: (r) => r.rank }].concat(varCols, [
+      { name: "motion", get: (r) => r.motion, text: true },
+      { name: "max position error [mm]", get: (r) => r.max_pos_err === null ? null : 1e3 * r.max_pos_err },
+      { name: "max orientation error [mrad]", get: (r) => r.max_rot_err === null ? null : 1e3 * r.max_rot_err },
+      { name: "stable", get: (r) => r.stable ? "yes" : (r.error ? "failed: " + r.error : (r.lost_at !== null ? "lost at " + fmt(r.lost_at) + " s" : "no")), text: true },
+    ]);
+    table("closed-loop-table", data.closed_loop, clCols);
+  }
   window.seapkmDesign = { data: data, sortTable: sortTable };
 })();
