@@ -16,7 +16,7 @@ const char* to_string(PkmStatus status) noexcept {
     case PkmStatus::joint_limit: return "joint limit exceeded";
     case PkmStatus::limb_singular: return "limb Jacobian near singular";
     case PkmStatus::actuation_singular: return "actuator matrix near singular (actuation singularity)";
-    case PkmStatus::inconsistent_motion: return "the limb cannot follow the commanded platform motion";
+    case PkmStatus::inconsistent_motion: return "the mechanism cannot follow the commanded platform motion";
     case PkmStatus::task_singular: return "task coordinates singular at this pose (b = +-90 deg)";
   }
   return "unknown";

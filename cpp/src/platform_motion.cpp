@@ -73,20 +73,19 @@ PkmStatus task_coordinates_from_pose(const PkmModel& model, PkmData& data, const
   x.col(3).noalias() = J_inv * (data.d2V_p - 2.0 * dJ * x.col(2) - d2J * x.col(1));
   jacobian_derivative_order(chain, data.task, x.col(1), x.col(2), x.col(3), 3);
   x.col(4).noalias() = J_inv * (data.d3V_p - 3.0 * dJ * x.col(3) - 3.0 * d2J * x.col(2) - d3J * x.col(1));
-  // the coordinates outside the task must stay at 0 (to the consistency tolerance, per order)
-  for (int k = 0; k < 6; ++k) {
-    bool in_task = false;
-    for (int i = 0; i < model.task_dof; ++i) in_task |= model.task_axes[i] == k;
-    if (in_task) continue;
-    for (int order = 0; order < 5; ++order) {
-      const double scale = x.col(order).cwiseAbs().maxCoeff() + 1e-3;
-      if (!(std::abs(x(k, order)) <= options.consistency_tolerance * scale)) {
-        data.status = PkmStatus::inconsistent_motion;
-        data.failed_joint = k;
-        data.failed_order = order;
-        data.failed_value = x(k, order);
-        return data.status;
-      }
+  // the coordinates outside the task must stay at 0 (to the consistency tolerance); the lowest
+  // derivative order that leaves them is reported
+  for (int order = 0; order < 5; ++order) {
+    const double scale = x.col(order).cwiseAbs().maxCoeff() + 1e-3;
+    for (int k = 0; k < 6; ++k) {
+      bool in_task = false;
+      for (int i = 0; i < model.task_dof; ++i) in_task |= model.task_axes[i] == k;
+      if (in_task || std::abs(x(k, order)) <= options.consistency_tolerance * scale) continue;
+      data.status = PkmStatus::inconsistent_motion;
+      data.failed_joint = k;
+      data.failed_order = order;
+      data.failed_value = x(k, order);
+      return data.status;
     }
   }
   for (int i = 0; i < model.task_dof; ++i) {

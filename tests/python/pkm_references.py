@@ -295,7 +295,7 @@ def solve_with_body_poses(model: seapkm.Pkm, x_all: np.ndarray, options=None):
 def home_body_poses(model: seapkm.Pkm) -> np.ndarray:
     """(L, 6, 4, 4) limb body poses at home (task coordinates zero): C_k(0)."""
     s = seapkm.Solver(model)
-    s.solve_task(np.zeros((5, 6)))
+    s.solve_task(np.zeros((5, model.task_dof)))
     return np.array(s.limb_body_poses())
 
 
