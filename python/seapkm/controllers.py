@@ -1,15 +1,17 @@
 """Motor-force laws for the simulated SEA-driven PKM, selectable by name (docs/simulation.md).
 
-Every controller is called as ``tau = controller(t, pose, V, qm, dqm)`` with the plant state:
-platform pose (4, 4) and body twist (6,), motor coordinates and velocities (6,). Controllers use
-their own (nominal) model; the plant may differ (mass mismatch).
+Every controller is called as ``tau = controller(t, x, dx, qm, dqm)`` with the plant state: the
+model's delta task coordinates and their rates (delta,), motor coordinates and velocities (n_a,).
+Controllers use their own (nominal) model; the plant may differ (mass mismatch).
 
-- ``sea-feedforward``: tau(t) of the PKM core along the reference (u, du, d2u through the SEA model).
+- ``sea-feedforward``: tau(t) of the PKM core along the reference (u, du, d2u through the SEA model;
+  a redundant model's minimum-norm u).
 - ``rigid-feedforward``: tau = u + M_m d2theta_a + D_m dtheta_a, as if the springs were rigid.
 - ``pd``: sea-feedforward plus a motor-side PD around the SEA reference q_m, dq_m.
 - ``flatness``: the flatness-based law of docs/theory.md section 8, x^(4) replaced by
-  nu = x_d^(4) + sum_j K_j (x_d^(j) - x^(j)) with x..x^(3) reconstructed from the plant state,
-  plus integral action by default.
+  nu = x_d^(4) + sum_j K_j (x_d^(j) - x^(j)) with x^(2), x^(3) reconstructed from the plant state,
+  plus integral action by default; a redundant model's internal forces are regulated to the
+  minimum-norm distribution.
 - ``zero``: tau = 0 (the passive system).
 """
 
@@ -21,7 +23,7 @@ import numpy as np
 
 from seapkm.pkm import Pkm
 from seapkm.solve import Solver
-from seapkm.task_dynamics import TaskDynamics, simulation_options, task_from_platform
+from seapkm.task_dynamics import TaskDynamics, simulation_options
 from seapkm.trajectory import Trajectory
 
 __all__ = ["Reference", "Controller", "SeaFeedforward", "RigidFeedforward", "MotorPD", "Flatness", "ZeroForce",
@@ -31,10 +33,11 @@ __all__ = ["Reference", "Controller", "SeaFeedforward", "RigidFeedforward", "Mot
 class Reference:
     """The reference motion: solver outputs of the nominal model along the trajectory at any t.
 
-    ``at(t)`` is one C++ sample (the last one is cached); ``x(t)`` the task derivatives (5, 6).
+    ``at(t)`` is one C++ sample (the last one is cached); ``x(t)`` the task derivatives (5, delta).
     """
 
     def __init__(self, model: Pkm, trajectory: Trajectory, options=None):
+        trajectory.check_model(model.task)
         self.model = model
         self.trajectory = trajectory
         self.solver = Solver(model, options if options is not None else simulation_options())
@@ -65,16 +68,18 @@ class Controller:
         self.K = reference.model.stiffness
         self.M_m = reference.model.motor_inertia
         self.D_m = reference.model.motor_damping
+        self.delta = reference.model.task_dof
+        self.n_a = reference.model.n_actuators
 
     # number of internal controller states integrated with the plant (integral action)
     n_state = 0
 
-    def __call__(self, t, pose, V, qm, dqm) -> np.ndarray:
+    def __call__(self, t, x, dx, qm, dqm) -> np.ndarray:
         raise NotImplementedError
 
-    def output(self, t, pose, V, qm, dqm, z):
-        """(tau, dz): motor forces and the rate of the controller's own state z (n_state,)."""
-        return self(t, pose, V, qm, dqm), np.zeros(0)
+    def output(self, t, x, dx, qm, dqm, z):
+        """(tau, dz): motor forces (n_a,) and the rate of the controller's own state z (n_state,)."""
+        return self(t, x, dx, qm, dqm), np.zeros(0)
 
     def describe(self) -> str:
         return self.name
@@ -85,7 +90,7 @@ class SeaFeedforward(Controller):
 
     name = "sea-feedforward"
 
-    def __call__(self, t, pose, V, qm, dqm):
+    def __call__(self, t, x, dx, qm, dqm):
         return self.reference.at(t)["tau"].copy()
 
 
@@ -94,7 +99,7 @@ class RigidFeedforward(Controller):
 
     name = "rigid-feedforward"
 
-    def __call__(self, t, pose, V, qm, dqm):
+    def __call__(self, t, x, dx, qm, dqm):
         r = self.reference.at(t)
         return r["u"] + self.M_m * r["d2theta"] + self.D_m * r["dtheta"]
 
@@ -104,8 +109,8 @@ class ZeroForce(Controller):
 
     name = "zero"
 
-    def __call__(self, t, pose, V, qm, dqm):
-        return np.zeros(6)
+    def __call__(self, t, x, dx, qm, dqm):
+        return np.zeros(self.n_a)
 
 
 def default_pd_gains(model: Pkm, bandwidth: float = 30.0, damping: float = 1.0):
@@ -123,11 +128,12 @@ class MotorPD(Controller):
     def __init__(self, reference, kp=None, kd=None, bandwidth: float = 30.0, damping: float = 1.0):
         super().__init__(reference)
         P, D = default_pd_gains(reference.model, bandwidth, damping)
-        self.kp = P if kp is None else np.broadcast_to(np.asarray(kp, float), (6,)).copy()
-        self.kd = D if kd is None else np.broadcast_to(np.asarray(kd, float), (6,)).copy()
+        n = reference.model.n_actuators
+        self.kp = P if kp is None else np.broadcast_to(np.asarray(kp, float), (n,)).copy()
+        self.kd = D if kd is None else np.broadcast_to(np.asarray(kd, float), (n,)).copy()
         self.bandwidth, self.damping = bandwidth, damping
 
-    def __call__(self, t, pose, V, qm, dqm):
+    def __call__(self, t, x, dx, qm, dqm):
         r = self.reference.at(t)
         return r["tau"] + self.kp * (r["qm"] - qm) + self.kd * (r["dqm"] - dqm)
 
@@ -144,25 +150,33 @@ def pole_placement_gains(pole: float, order: int = 4) -> np.ndarray:
 class Flatness(Controller):
     """Flatness-based tracking law (docs/theory.md section 8), optionally with integral action.
 
-    With pure springs the platform coordinates x are flat outputs and tau is affine in x^(4).
-    From the plant state the nominal model reconstructs x, dx (pose, twist), x^(2) (dV_p from the
-    spring forces u = K (q_m - theta_a) through the task dynamics) and x^(3) (d2V_p from
+    With pure springs the delta task coordinates x are flat outputs and tau is affine in x^(4).
+    From the plant state (x, dx, q_m, dq_m) the nominal model reconstructs x^(2) (the task
+    dynamics driven by the spring forces u = K (q_m - theta_a)) and x^(3) (from
     du = K (dq_m - dtheta_a)); tau is the SEA inverse dynamics of the motion (x..x^(3), nu) with
 
         nu = x_d^(4) + sum_{j=0..3} K_j (x_d^(j) - x^(j)) [+ K_I z,  dz/dt = x_d - x],
 
     written with the measured spring force and motor velocity:
-    tau = M_m (d2theta_a + K^-1 d2u(nu)) + D_m dq_m + u. With an exact model the closed loop is
-    x^(4) = nu, a linear error equation per task coordinate with the poles placed by the gains:
-    (s + p)^4 without, (s + p)^5 with integral action (K_I = p^5). A model error makes the
-    reconstructed x^(2) wrong by a bias (a 5% mass error: ~5% of the gravity load seen as an
-    acceleration), which the pure law turns into a steady offset; the integral removes it
-    (docs/simulation.md).
+    tau = M_m (d2theta_a + K^-1 d2u_c) + D_m dq_m + u, d2u_c the solver's d2u(nu). With an exact
+    model the closed loop is x^(4) = nu, a linear error equation per task coordinate with the poles
+    placed by the gains: (s + p)^4 without, (s + p)^5 with integral action (K_I = p^5).
+
+    Redundant actuation (n_a > delta): the measured u differs from the solver's minimum-norm u* by
+    internal forces (J_IK^T (u - u*) = 0), so d2u_c = d2u* + W^-1 J_IK N^-1 r + P (-k_1 e' - k_0 e)
+    with r = 2 dJ_IK^T (du* - du) + d2J_IK^T (u* - u) keeps x^(4) = nu exact (N = J_IK^T W^-1 J_IK),
+    and the internal-force error e = u - u* is driven to 0 through the projector
+    P = I - W^-1 J_IK N^-1 J_IK^T on them (gains of (s + internal_pole)^2, default p).
+
+    A model error makes the reconstructed x^(2) wrong by a bias (a 5% mass error: ~5% of the
+    gravity load seen as an acceleration), which the pure law turns into a steady offset; the
+    integral removes it (docs/simulation.md).
     """
 
     name = "flatness"
 
-    def __init__(self, reference, pole: float = 30.0, integral: bool = True, gains=None):
+    def __init__(self, reference, pole: float = 30.0, integral: bool = True, gains=None,
+                 internal_pole: float | None = None):
         super().__init__(reference)
         self.pole = float(pole)
         self.integral = bool(integral)
@@ -176,42 +190,56 @@ class Flatness(Controller):
         # with integral action the error is e_int = z (its derivatives e, de, ...): shift by one
         self.k_int = g[0] if self.integral else 0.0
         self.gains = g[1:] if self.integral else g
-        self.n_state = 6 if self.integral else 0
+        self.n_state = self.delta if self.integral else 0
+        self.redundant = bool(reference.model.redundant)
+        self.internal_pole = self.pole if internal_pole is None else float(internal_pole)
+        self.k_internal = pole_placement_gains(self.internal_pole, 2)  # k_0, k_1
+        self.w_inv = 1.0 / reference.model.actuator_weights
         options = reference.solver.options
         self.dyn = TaskDynamics(reference.model, options)
-        self.solver = Solver(reference.model, options)
-        self._X = np.zeros((5, 6))
+        self._X = np.zeros((5, self.delta))
 
-    def plant_task_derivatives(self, pose, V, qm, dqm):
-        """((4, 6) x, dx, d2x, d3x of the plant reconstructed with the nominal model, spring forces u)."""
-        terms = self.dyn.terms(pose, V)
+    def plant_task_derivatives(self, x, dx, qm, dqm):
+        """((4, delta) x, dx, d2x, d3x of the plant reconstructed with the nominal model, u, du)."""
+        terms = self.dyn.terms(x, dx)
         u = self.K * (qm - terms.theta)
         du = self.K * (dqm - terms.dtheta)
-        dV = terms.acceleration(u)
-        d2V = self.dyn.second_twist_derivative(terms, pose, V, dV, du)
-        return task_from_platform(self.model, pose, V, dV, d2V), u
+        d2x = terms.acceleration(u)
+        d3x = self.dyn.third_derivative(terms, x, dx, d2x, u, du)
+        return np.array([x, dx, d2x, d3x]), u, du
 
-    def output(self, t, pose, V, qm, dqm, z):
-        x, u = self.plant_task_derivatives(pose, V, qm, dqm)
+    def output(self, t, x, dx, qm, dqm, z):
+        X, u, du = self.plant_task_derivatives(x, dx, qm, dqm)
         xd = self.reference.x(t)
-        nu = xd[4] + sum(self.gains[j] * (xd[j] - x[j]) for j in range(4))
+        nu = xd[4] + sum(self.gains[j] * (xd[j] - X[j]) for j in range(4))
         if self.integral:
             nu = nu + self.k_int * z
-        self._X[:4] = x
+        self._X[:4] = X
         self._X[4] = nu
-        out = self.solver.solve_task(self._X)
-        tau = self.M_m * out["d2qm"] + self.D_m * dqm + u
-        return tau, (xd[0] - x[0]) if self.integral else np.zeros(0)
+        out = self.dyn.inverse(self._X)
+        d2qm = out["d2qm"]
+        if self.redundant:
+            J_T, dJ_T, d2J_T = self.dyn.task_equations()
+            e, de = u - out["u"], du - out["du"]
+            r = -2.0 * (dJ_T @ de) - d2J_T @ e
+            WJ = self.w_inv[:, None] * J_T.T  # W^-1 J_IK (n_a, delta)
+            N = J_T @ WJ
+            internal = -self.k_internal[1] * de - self.k_internal[0] * e
+            internal -= WJ @ np.linalg.solve(N, J_T @ internal)  # its part among the internal forces
+            d2qm = d2qm + (WJ @ np.linalg.solve(N, r) + internal) / self.K
+        tau = self.M_m * d2qm + self.D_m * dqm + u
+        return tau, (xd[0] - X[0]) if self.integral else np.zeros(0)
 
-    def __call__(self, t, pose, V, qm, dqm, z=None):
+    def __call__(self, t, x, dx, qm, dqm, z=None):
         if z is None:
             z = np.zeros(self.n_state)
-        return self.output(t, pose, V, qm, dqm, z)[0]
+        return self.output(t, x, dx, qm, dqm, z)[0]
 
     def describe(self):
         kind = "with integral action, (s + p)^5" if self.integral else "(s + p)^4"
         gains = np.concatenate([[self.k_int], self.gains]) if self.integral else self.gains
-        return f"flatness ({kind}, p = {self.pole:g} rad/s, gains {np.array2string(gains, precision=6)})"
+        extra = f", internal forces (s + {self.internal_pole:g})^2" if self.redundant else ""
+        return f"flatness ({kind}, p = {self.pole:g} rad/s, gains {np.array2string(gains, precision=6)}{extra})"
 
 
 CONTROLLERS = {

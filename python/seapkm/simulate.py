@@ -1,16 +1,14 @@
 """Forward dynamics and closed-loop simulation of the SEA-driven PKM (docs/simulation.md).
 
-State y (25,): platform position r (world, 3), orientation as a unit quaternion (w, x, y, z) (4),
-platform body twist V_p = (omega; v) (platform frame, 6), motor coordinates q_m (6) and velocities
-dq_m (6). Equations:
+A model with delta task coordinates and n_a actuators has the state y (2 delta + 2 n_a,): task
+coordinates x and rates dx (the model's, in its order; the platform pose is that of x,
+seapkm.task_dynamics.task_pose), motor coordinates q_m (n_a) and velocities dq_m (n_a). Equations:
 
-    dr = R v,   dquat = 1/2 quat * (0, omega)           (no Euler angles inside the integrator)
-    u = K (q_m - theta_a(C_p))                          (spring forces)
-    M_t dV_p + c_t + g_t = J_a^T u                      (task dynamics, seapkm.task_dynamics)
+    u = K (q_m - theta_a(x))                            (spring forces, all n_a of them)
+    M_t(x) d2x + c_t(x, dx) + g_t(x) = J_IK^T(x) u      (task dynamics, seapkm.task_dynamics)
     M_m d2q_m + D_m dq_m = tau - u                      (motors)
 
-The quaternion is normalised wherever it is read, so its norm drifting at tolerance level never
-distorts R. Integration: scipy.integrate.solve_ivp (DOP853 by default) with rtol/atol exposed.
+Integration: scipy.integrate.solve_ivp (DOP853 by default) with rtol/atol exposed.
 """
 
 from __future__ import annotations
@@ -26,13 +24,11 @@ from seapkm.controllers import Controller, Reference, make_controller
 from seapkm.io_utils import atomic_write_text
 from seapkm.pkm import Pkm, model_from_dict
 from seapkm.solve import SolveError, Solver
-from seapkm.task_dynamics import TaskDynamics, rotation_error, simulation_options, task_from_platform
-from seapkm.trajectory import TASK_NAMES, Trajectory
+from seapkm.task_dynamics import TaskDynamics, rotation_error, simulation_options, task_pose
+from seapkm.trajectory import Trajectory
 
 __all__ = ["SeaPkmPlant", "Simulation", "SimulationError", "simulate", "scaled_model", "initial_state",
-           "quat_to_matrix", "matrix_to_quat", "passive", "plot_tracking"]
-
-N_STATE = 25
+           "quat_to_matrix", "matrix_to_quat", "passive", "plot_tracking", "pack", "unpack", "n_state"]
 
 
 class SimulationError(RuntimeError):
@@ -98,20 +94,25 @@ def scaled_model(model: Pkm, mass_scale: float) -> Pkm:
 def passive(model: Pkm) -> Pkm:
     """A copy of the model without motor damping (for the energy check)."""
     spec = copy.deepcopy(model.spec)
-    spec["actuators"]["motor_damping"] = [0.0] * model.n_limbs
+    spec["actuators"]["motor_damping"] = [0.0] * model.n_actuators
     return model_from_dict(spec, source=model.source)
 
 
-def pack(pose, V, qm, dqm) -> np.ndarray:
-    return np.concatenate([pose[:3, 3], matrix_to_quat(pose[:3, :3]), V, qm, dqm])
+def n_state(model: Pkm) -> int:
+    """Length of the plant state: 2 delta + 2 n_a."""
+    return 2 * model.task_dof + 2 * model.n_actuators
 
 
-def unpack(y):
-    """(pose (4, 4), V (6,), qm (6,), dqm (6,)) from a state vector."""
-    pose = np.eye(4)
-    pose[:3, :3] = quat_to_matrix(y[3:7])
-    pose[:3, 3] = y[:3]
-    return pose, y[7:13], y[13:19], y[19:25]
+def pack(x, dx, qm, dqm) -> np.ndarray:
+    """State vector (x, dx, q_m, dq_m)."""
+    return np.concatenate([np.asarray(x, float), np.asarray(dx, float), np.asarray(qm, float),
+                           np.asarray(dqm, float)])
+
+
+def unpack(y, model: Pkm):
+    """(x (delta,), dx (delta,), qm (n_a,), dqm (n_a,)) from a state vector of the model."""
+    d, n = model.task_dof, model.n_actuators
+    return y[:d], y[d:2 * d], y[2 * d:2 * d + n], y[2 * d + n:2 * d + 2 * n]
 
 
 class SeaPkmPlant:
@@ -123,78 +124,101 @@ class SeaPkmPlant:
         self.K = model.stiffness
         self.M_m = model.motor_inertia
         self.D_m = model.motor_damping
+        self.n_state = n_state(model)
 
     def derivative(self, y, tau) -> np.ndarray:
-        pose, V, qm, dqm = unpack(y)
-        terms = self.dyn.terms(pose, V)
+        """dy/dt (2 delta + 2 n_a,) under the motor forces tau (n_a,)."""
+        x, dx, qm, dqm = unpack(y, self.model)
+        terms = self.dyn.terms(x, dx)
         u = self.K * (qm - terms.theta)
-        dV = terms.acceleration(u)
+        d2x = terms.acceleration(u)
         d2qm = (tau - u - self.D_m * dqm) / self.M_m
-        dy = np.empty(N_STATE)
-        dy[:3] = pose[:3, :3] @ V[3:]
-        q = y[3:7] / np.linalg.norm(y[3:7])
-        dy[3:7] = _quat_rate(q, V[:3])
-        dy[7:13] = dV
-        dy[13:19] = dqm
-        dy[19:25] = d2qm
-        return dy
+        return np.concatenate([dx, d2x, dqm, d2qm])
 
     def spring_forces(self, y) -> np.ndarray:
-        pose, V, qm, dqm = unpack(y)
-        return self.K * (qm - self.dyn.inverse(pose, V, np.zeros(6))["theta"])
+        x, dx, qm, dqm = unpack(y, self.model)
+        X = np.zeros((5, self.model.task_dof))
+        X[0] = x
+        return self.K * (qm - self.dyn.inverse(X)["theta"])
 
     def energy(self, y) -> dict:
-        """Kinetic (mechanism 1/2 V^T M_t V, motors 1/2 M_m dq_m^2), gravity and spring energy (J)."""
-        pose, V, qm, dqm = unpack(y)
-        terms = self.dyn.terms(pose, V)
+        """Kinetic (mechanism 1/2 dx^T M_t dx, motors 1/2 M_m dq_m^2), gravity and spring energy (J)."""
+        x, dx, qm, dqm = unpack(y, self.model)
+        terms = self.dyn.terms(x, dx)
         e = {
-            "kinetic_mechanism": terms.kinetic_energy(V),
+            "kinetic_mechanism": terms.kinetic_energy(dx),
             "kinetic_motors": 0.5 * float(np.sum(self.M_m * dqm**2)),
-            "gravity": self.dyn.potential_energy(pose),
+            "gravity": self.dyn.potential_energy(x),
             "spring": 0.5 * float(np.sum(self.K * (qm - terms.theta) ** 2)),
         }
         e["total"] = sum(e.values())
         return e
 
 
+def check_offset(model: Pkm, offset) -> np.ndarray:
+    """The offset as delta floats (one per task coordinate of the model), or a ValueError."""
+    off = np.asarray(offset, float).reshape(-1)
+    if off.shape != (model.task_dof,) or not np.all(np.isfinite(off)):
+        raise ValueError(f"offset: expected {model.task_dof} finite numbers, one per task coordinate "
+                         f"[{', '.join(model.task)}] (m, rad), got {np.asarray(offset).tolist()}")
+    return off
+
+
 def initial_state(reference: Reference, t0: float = 0.0, offset=None) -> np.ndarray:
     """State on the reference at t0, optionally with the platform displaced by a task-coordinate offset.
 
-    Without offset: the reference pose, twist and motor state q_m, dq_m of the SEA feed-forward
-    (the exact initial state). With offset (x, y, z in m, a, b, c in rad): the platform at the task
-    coordinates x_d(t0) + offset with the reference task velocity, the motors where the springs
-    carry the reference forces at that pose: q_m = theta_a + K^-1 u_d, dq_m = dtheta_a + K^-1 du_d.
+    Without offset: the reference task coordinates and rates, and the motor state q_m, dq_m of the
+    SEA feed-forward (the exact initial state). With offset (delta values, one per task coordinate
+    of the model, m or rad): the platform at the task coordinates x_d(t0) + offset with the
+    reference rates, the motors where the springs carry the reference forces at that pose:
+    q_m = theta_a + K^-1 u_d, dq_m = dtheta_a + K^-1 du_d.
     """
+    model = reference.model
     ref = reference.at(t0)
-    K = reference.model.stiffness
-    if offset is None or not np.any(np.asarray(offset, float)):
-        return pack(ref["platform_pose"], ref["platform_twist"][0], ref["qm"], ref["dqm"])
-    x = reference.x(t0).copy()
-    x[0] += np.asarray(offset, float)
+    xd = reference.x(t0)
+    K = model.stiffness
+    if offset is None:
+        return pack(xd[0], xd[1], ref["qm"], ref["dqm"])
+    off = check_offset(model, offset)
+    if not np.any(off):
+        return pack(xd[0], xd[1], ref["qm"], ref["dqm"])
+    x = xd.copy()
+    x[0] += off
     x[2:] = 0.0
-    s = Solver(reference.model, reference.solver.options).solve_task(x)
+    s = Solver(model, reference.solver.options).solve_task(x)
     qm = s["theta"] + ref["u"] / K
     dqm = s["dtheta"] + ref["du"] / K
-    return pack(s["platform_pose"], s["platform_twist"][0], qm, dqm)
+    return pack(x[0], x[1], qm, dqm)
+
+
+def pose_errors(model: Pkm, x, x_ref) -> tuple[float, float]:
+    """(|r - r_d| in m, angle of R_d^T R in rad) of task coordinates x against x_ref (delta,)."""
+    P, Q = task_pose(model, x), task_pose(model, x_ref)
+    return float(np.linalg.norm(P[:3, 3] - Q[:3, 3])), rotation_error(Q[:3, :3], P[:3, :3])
 
 
 @dataclass
 class Simulation:
-    """A simulated run at the output times.
+    """A simulated run at the output times, for a model of delta task coordinates and n_a actuators.
 
-    t (N,); pose (N, 4, 4); twist (N, 6); qm, dqm, tau, u (N, 6); x (N, 6) task coordinates of the
-    platform; ref_pose (N, 4, 4); pos_err (N,) |r - r_d| in m; rot_err (N,) angle of R_d^T R in rad.
+    t (N,); y (N, 2 delta + 2 n_a) the plant state; x, dx (N, delta) the plant's task coordinates
+    and rates (names in ``task``); x_ref (N, delta) the reference's; pose (N, 4, 4) and twist (N, 6)
+    the platform pose and body twist; qm, dqm, tau, u (N, n_a); ref_pose (N, 4, 4); pos_err (N,)
+    |r - r_d| in m; rot_err (N,) angle of R_d^T R in rad.
     """
 
     t: np.ndarray
     y: np.ndarray
+    task: list
+    x: np.ndarray
+    dx: np.ndarray
+    x_ref: np.ndarray
     pose: np.ndarray
     twist: np.ndarray
     qm: np.ndarray
     dqm: np.ndarray
     tau: np.ndarray
     u: np.ndarray
-    x: np.ndarray
     ref_pose: np.ndarray
     pos_err: np.ndarray
     rot_err: np.ndarray
@@ -211,12 +235,24 @@ class Simulation:
     def max_rot_err(self) -> float:
         return float(self.rot_err.max())
 
+    @property
+    def task_err(self) -> np.ndarray:
+        """(N, delta) x_ref - x."""
+        return self.x_ref - self.x
+
     def columns(self) -> dict:
         cols = {"t": self.t, "pos_err": self.pos_err, "rot_err": self.rot_err}
-        for j, name in enumerate(TASK_NAMES):
+        for j, name in enumerate(self.task):
             cols[name] = self.x[:, j]
-        for j, name in enumerate(("r_x", "r_y", "r_z", "quat_w", "quat_x", "quat_y", "quat_z")):
-            cols[name] = self.y[:, j]
+        for j, name in enumerate(self.task):
+            cols[f"d{name}"] = self.dx[:, j]
+        for j, name in enumerate(self.task):
+            cols[f"{name}_ref"] = self.x_ref[:, j]
+        quat = np.array([matrix_to_quat(P[:3, :3]) for P in self.pose]).reshape(-1, 4)
+        for j, name in enumerate(("r_x", "r_y", "r_z")):
+            cols[name] = self.pose[:, j, 3]
+        for j, name in enumerate(("quat_w", "quat_x", "quat_y", "quat_z")):
+            cols[name] = quat[:, j]
         for j, name in enumerate(("omega_x", "omega_y", "omega_z", "v_x", "v_y", "v_z")):
             cols[name] = self.twist[:, j]
         for key in ("qm", "dqm", "tau", "u"):
@@ -243,11 +279,12 @@ def simulate(model: Pkm, trajectory: Trajectory, controller="sea-feedforward", *
 
     controller: a name of seapkm.controllers.CONTROLLERS or a Controller; gains: keyword arguments
     of its constructor. duration: simulated time from t0 (default: to the trajectory's end). rate:
-    output samples per second (default: the trajectory's rate). offset: initial task-coordinate
-    offset (see initial_state); y0: an explicit initial state instead. stop_error: (m, rad) position
-    and orientation errors at which tracking counts as lost and the run stops (the open-loop
-    feed-forward laws are unstable, so long runs diverge); info["lost_at"] is then that time.
-    None: never stop.
+    output samples per second (default: the trajectory's rate). offset: initial offset of the
+    model's delta task coordinates (see initial_state); y0: an explicit initial state (x, dx, q_m,
+    dq_m) instead. stop_error: (m, rad) position and orientation errors at which tracking counts as
+    lost and the run stops (the open-loop feed-forward laws are unstable, so long runs diverge);
+    info["lost_at"] is then that time. None: never stop. The plant model must have the model's
+    task coordinates and actuators (e.g. seapkm.simulate.scaled_model).
     """
     import time
 
@@ -258,10 +295,17 @@ def simulate(model: Pkm, trajectory: Trajectory, controller="sea-feedforward", *
     else:
         ctrl = make_controller(controller, reference, **(gains or {}))
     plant = SeaPkmPlant(plant_model if plant_model is not None else model, options)
+    if plant.model.task != model.task or plant.model.n_actuators != model.n_actuators:
+        raise ValueError(f"plant_model: task [{', '.join(plant.model.task)}] with {plant.model.n_actuators} "
+                         f"actuators, the controller's model [{', '.join(model.task)}] with {model.n_actuators}")
+    ns = plant.n_state
     if y0 is None:
         y0 = initial_state(reference, t0, offset)
+    y0 = np.asarray(y0, float)
+    if y0.shape[0] < ns:
+        raise ValueError(f"y0: expected {ns} numbers (x, dx, q_m, dq_m), got {y0.shape[0]}")
     nz = ctrl.n_state
-    y0 = np.concatenate([np.asarray(y0, float)[:N_STATE], np.zeros(nz)])
+    y0 = np.concatenate([y0[:ns], np.zeros(nz)])
     T = trajectory.duration - t0 if duration is None else float(duration)
     if T <= 0:
         raise ValueError(f"duration: expected a positive simulated time, got {T}")
@@ -269,10 +313,11 @@ def simulate(model: Pkm, trajectory: Trajectory, controller="sea-feedforward", *
     n = int(np.floor(T * rate + 1e-9)) + 1
     t_eval = t0 + np.arange(n) / rate
     t_eval = t_eval[t_eval <= t0 + T + 1e-12]
+    d = model.task_dof
 
     def rhs(t, y):
-        pose, V, qm, dqm = unpack(y)
-        tau, dz = ctrl.output(t, pose, V, qm, dqm, y[N_STATE:])
+        x, dx, qm, dqm = unpack(y, model)
+        tau, dz = ctrl.output(t, x, dx, qm, dqm, y[ns:])
         return np.concatenate([plant.derivative(y, tau), dz]) if nz else plant.derivative(y, tau)
 
     events = None
@@ -281,9 +326,8 @@ def simulate(model: Pkm, trajectory: Trajectory, controller="sea-feedforward", *
 
         def lost(t, y):
             # > 0 while tracking: the larger of the two errors relative to its threshold, minus 1
-            P = reference.at(t)["platform_pose"]
-            R = quat_to_matrix(y[3:7])
-            return 1.0 - max(np.linalg.norm(y[:3] - P[:3, 3]) / pos_stop, rotation_error(P[:3, :3], R) / rot_stop)
+            pos, rot = pose_errors(model, y[:d], reference.x(t)[0])
+            return 1.0 - max(pos / pos_stop, rot / rot_stop)
 
         lost.terminal = True
         lost.direction = -1
@@ -305,26 +349,26 @@ def simulate(model: Pkm, trajectory: Trajectory, controller="sea-feedforward", *
 
 
 def _collect(t, Y, reference, ctrl, plant, nfev, seconds, options) -> Simulation:
+    model = plant.model
+    d, ns = model.task_dof, plant.n_state
     N = len(t)
-    Y = Y.copy()
-    Y[:, 3:7] /= np.linalg.norm(Y[:, 3:7], axis=1)[:, None]
-    poses = np.empty((N, 4, 4))
-    for i in range(N):
-        poses[i] = unpack(Y[i])[0]
-    twists = np.zeros((N, 4, 6))
-    twists[:, 0] = Y[:, 7:13]
-    out = Solver(plant.model, options).solve_pose_batch(poses, twists, t)
-    u = plant.K * (Y[:, 13:19] - out["theta"])
-    ref = reference.batch(t)
-    tau = np.array([ctrl.output(t[i], poses[i], Y[i, 7:13], Y[i, 13:19], Y[i, 19:25], Y[i, N_STATE:])[0]
-                    for i in range(N)])
-    pos_err = np.linalg.norm(poses[:, :3, 3] - ref["platform_pose"][:, :3, 3], axis=1)
-    rot_err = np.array([rotation_error(ref["platform_pose"][i, :3, :3], poses[i, :3, :3]) for i in range(N)])
-    x = np.array([task_from_platform(plant.model, poses[i], np.zeros(6), np.zeros(6), np.zeros(6))[0]
-                  for i in range(N)])
-    return Simulation(t=t, y=Y[:, :N_STATE], pose=poses, twist=Y[:, 7:13], qm=Y[:, 13:19], dqm=Y[:, 19:25], tau=tau, u=u, x=x,
-                      ref_pose=ref["platform_pose"], pos_err=pos_err, rot_err=rot_err, controller=ctrl.describe(),
-                      nfev=nfev, seconds=seconds, info={"controller_state": Y[:, N_STATE:]})
+    x, dx = Y[:, :d], Y[:, d:2 * d]
+    qm, dqm = Y[:, 2 * d:ns - model.n_actuators], Y[:, ns - model.n_actuators:ns]
+    X = np.zeros((N, 5, d))
+    X[:, 0], X[:, 1] = x, dx
+    out = Solver(model, options).solve_task_batch(X, t)
+    u = plant.K * (qm - out["theta"])
+    xr = reference.trajectory.derivatives(t)
+    ref_pose = np.array([task_pose(reference.model, xr[i, 0]) for i in range(N)]).reshape(N, 4, 4)
+    tau = np.array([ctrl.output(t[i], x[i], dx[i], qm[i], dqm[i], Y[i, ns:])[0] for i in range(N)])
+    poses = out["platform_pose"]
+    pos_err = np.linalg.norm(poses[:, :3, 3] - ref_pose[:, :3, 3], axis=1)
+    rot_err = np.array([rotation_error(ref_pose[i, :3, :3], poses[i, :3, :3]) for i in range(N)])
+    return Simulation(t=t, y=Y[:, :ns], task=list(model.task), x=x.copy(), dx=dx.copy(), x_ref=xr[:, 0].copy(),
+                      pose=poses, twist=out["platform_twist"][:, 0].copy(), qm=qm.copy(), dqm=dqm.copy(),
+                      tau=tau.reshape(N, model.n_actuators), u=u, ref_pose=ref_pose, pos_err=pos_err,
+                      rot_err=rot_err, controller=ctrl.describe(), nfev=nfev, seconds=seconds,
+                      info={"controller_state": Y[:, ns:]})
 
 
 def plot_tracking(sims: dict, path: str, title: str = "") -> None:

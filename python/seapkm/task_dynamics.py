@@ -1,20 +1,28 @@
 """Task-space equations of motion of a PKM, from the recursive inverse dynamics of the C++ core.
 
-The solver's assembly is ``A u = b`` (docs/theory.md section 7) with ``A = J_a^T`` and
-``b = W_p + sum_l J_l^-T Q_l`` evaluated from the platform pose ``C_p`` and body twist derivatives.
-``b`` is affine in the platform's body acceleration ``dV_p``:
+A model has delta task coordinates x (an ordered subset of x, y, z, a, b, c; the others stay 0):
+platform position = home + (x, y, z), R = R_home Rx(a) Ry(b) Rz(c) (docs/formats.md). The solver
+assembles the task-space equations ``J_IK^T u = b`` (docs/theory.md sections 7 and 9), J_IK^T
+(delta x n_a) the transposed actuator inverse-kinematics Jacobian (dtheta_a = J_IK dx) and
+b = H^T (W_p + sum_l J_l^+T Q_l), H (6 x delta) the task screws (V_p = H dx). b is affine in the task
+acceleration d2x:
 
-    b(C_p, V_p, dV_p) = M_t dV_p + c_t(C_p, V_p) + g_t(C_p),
+    b(x, dx, d2x) = M_t(x) d2x + c_t(x, dx) + g_t(x),
 
-so one batch of 8 samples at the same pose (``dV_p`` in {0, e_1..e_6}, plus ``V_p = 0, dV_p = 0``)
-gives ``u_k = A^-1 b_k``, hence ``U = A^-1 M_t`` (columns ``u_k - u_0``), ``M_t = A U``, the bias
-``c_t + g_t = A u_0`` and the gravity wrench ``g_t = A u_static``. The dynamics of the rigid
-mechanism driven by actuator forces u is then (poster eq. 1)
+so one batch of delta + 2 samples at the same x (d2x in {0, e_1..e_delta} at the given dx, and
+dx = d2x = 0) gives every term: with u_k the solver's forces (the unique solution, or the
+weighted minimum-norm one of a redundant model; J_IK^T u_k = b_k either way),
 
-    M_t dV_p + c_t + g_t = J_a^T u   <=>   dV_p = U^-1 (u - u_0).
+    U = [u_k - u_0] (n_a x delta),   M_t = J_IK^T U,   c_t + g_t = J_IK^T u_0,   g_t = J_IK^T u_rest.
 
-Twists are body-fixed (omega; v), wrenches (moment; force), in the platform frame.
-Task coordinates x = (x, y, z, a, b, c): position = home + (x, y, z), R = R_home Rx(a) Ry(b) Rz(c).
+The rigid mechanism driven by any actuator forces u (n_a,; for a redundant model all of them act)
+then moves with (poster eq. 1)
+
+    M_t d2x + c_t + g_t = J_IK^T u   =>   d2x = M_t^-1 J_IK^T (u - u_0)   (= U^-1 (u - u_0) if n_a = delta).
+
+J_IK^T comes from the solver's task equations, or for the 6-DOF hexapod (solved in platform-twist
+space, A u = b_twist) as H^T A with H from :func:`task_screws`. Twists are body-fixed (omega; v),
+wrenches (moment; force), in the platform frame.
 """
 
 from __future__ import annotations
@@ -23,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from seapkm.pkm import Pkm
+from seapkm.pkm import TASK_NAMES, Pkm
 from seapkm.solve import SolveError, Solver, SolverOptions
 
 __all__ = [
@@ -36,6 +44,10 @@ __all__ = [
     "spatial_inertia",
     "rotation_error",
     "task_from_platform",
+    "task_index",
+    "full_task",
+    "task_pose",
+    "task_screws",
     "euler_body_rates",
     "simulation_options",
 ]
@@ -156,7 +168,8 @@ def euler_body_rates(th, dth, d2th, d3th):
 
 
 def task_from_platform(model: Pkm, pose, V, dV, d2V) -> np.ndarray:
-    """(4, 6) task coordinates x, dx, d2x, d3x from the platform pose and body twist derivatives.
+    """(4, delta) task coordinates x, dx, d2x, d3x of the model from the platform pose and body
+    twist derivatives.
 
     Inverse of the task -> platform map (R = R_home Rx(a) Ry(b) Rz(c)); valid away from b = +-pi/2.
     """
@@ -188,108 +201,175 @@ def task_from_platform(model: Pkm, pose, V, dV, d2V) -> np.ndarray:
     out[2, :3] = R @ w2
     out[3, :3] = R @ w3
     out[:, 3:] = np.array([th, dth, d2th, d3th])
+    return out[:, task_index(model)]
+
+
+# -- task coordinates of a model ------------------------------------------------------------------
+
+def task_index(model: Pkm) -> np.ndarray:
+    """Indices of the model's task coordinates in (x, y, z, a, b, c)."""
+    return np.array([TASK_NAMES.index(n) for n in model.task], int)
+
+
+def full_task(model: Pkm, x) -> np.ndarray:
+    """The six coordinates (x, y, z, a, b, c) of the model's delta task coordinates (others 0);
+    x (..., delta) -> (..., 6)."""
+    x = np.asarray(x, float)
+    out = np.zeros(x.shape[:-1] + (6,))
+    out[..., task_index(model)] = x
     return out
+
+
+def task_pose(model: Pkm, x) -> np.ndarray:
+    """4x4 platform pose of the task coordinates x (delta,): position home + (x, y, z),
+    R = R_home Rx(a) Ry(b) Rz(c), the coordinates outside the task at 0."""
+    q = full_task(model, x)
+    C = model.platform_home.copy()
+    C[:3, 3] = C[:3, 3] + q[:3]
+    C[:3, :3] = C[:3, :3] @ _rot(0, q[3]) @ _rot(1, q[4]) @ _rot(2, q[5])
+    return C
+
+
+def task_screws(model: Pkm, x) -> np.ndarray:
+    """H (6, delta): the platform body twist V_p = H dx of task-coordinate rates (platform frame).
+
+    Columns of the task chain's Jacobian: v = R^T d(x, y, z), omega = E d(a, b, c) with
+    E = [Rz^T Ry^T e_x, Rz^T e_y, e_z].
+    """
+    q = full_task(model, x)
+    R = task_pose(model, x)[:3, :3]
+    Ry, Rz = _rot(1, q[4]), _rot(2, q[5])
+    H = np.zeros((6, 6))
+    H[3:, :3] = R.T
+    H[:3, 3:] = np.column_stack([Rz.T @ Ry.T @ _AXES[0], Rz.T @ _AXES[1], _AXES[2]])
+    return H[:, task_index(model)]
 
 
 # -- task-space dynamics -------------------------------------------------------------------------
 
 @dataclass
 class TaskTerms:
-    """Task-space dynamics at one platform state (platform frame, body-fixed).
+    """Task-space dynamics at one state (x, dx) of a model with delta task coordinates, n_a actuators.
 
-    M (6, 6): task mass matrix M_t (platform and limbs); bias (6,): c_t + g_t; gravity (6,): g_t;
-    A (6, 6): actuator matrix J_a^T; U (6, 6): A^-1 M_t = du/d(dV_p); u0 (6,): actuator forces of
-    the motion with dV_p = 0 (A u0 = bias); theta, dtheta (6,): actuated joint coordinates and rates;
-    actuation_condition: condition number of A.
+    M (delta, delta): task mass matrix M_t (platform and limbs); bias (delta,): c_t + g_t; gravity
+    (delta,): g_t; J_T (delta, n_a): J_IK^T; U (n_a, delta): du/d(d2x) of the solver's forces (U =
+    J_IK^-T M_t unless redundant); u0 (n_a,): the solver's forces of the motion with d2x = 0
+    (J_IK^T u0 = bias); theta, dtheta (n_a,): actuated joint coordinates and rates; pose (4, 4),
+    twist (6,): platform pose and body twist; actuation_condition: the solver's condition number.
     """
 
     M: np.ndarray
     bias: np.ndarray
     gravity: np.ndarray
-    A: np.ndarray
+    J_T: np.ndarray
     U: np.ndarray
     u0: np.ndarray
     theta: np.ndarray
     dtheta: np.ndarray
+    pose: np.ndarray
+    twist: np.ndarray
     actuation_condition: float
+    redundant: bool = False
 
     def acceleration(self, u) -> np.ndarray:
-        """Forward dynamics of the rigid mechanism: dV_p with M_t dV_p + bias = A u."""
-        return np.linalg.solve(self.U, np.asarray(u, float) - self.u0)
+        """Forward dynamics of the rigid mechanism: d2x with M_t d2x + bias = J_IK^T u, for any u (n_a,)."""
+        du = np.asarray(u, float) - self.u0
+        if not self.redundant:
+            return np.linalg.solve(self.U, du)
+        return np.linalg.solve(self.M, self.J_T @ du)
 
-    def kinetic_energy(self, V) -> float:
-        """1/2 V_p^T M_t V_p: kinetic energy of platform and limbs."""
-        return 0.5 * float(V @ self.M @ V)
+    def kinetic_energy(self, dx) -> float:
+        """1/2 dx^T M_t dx: kinetic energy of platform and limbs."""
+        dx = np.asarray(dx, float)
+        return 0.5 * float(dx @ self.M @ dx)
 
 
 class TaskDynamics:
-    """Task-space dynamics M_t, bias and gravity wrench of a PKM from the inverse dynamics.
+    """Task-space dynamics M_t, bias and gravity force of a PKM from the inverse dynamics.
 
-    Each :meth:`terms` call is one C++ batch of 8 samples at the given pose.
+    Each :meth:`terms` call is one C++ batch of delta + 2 samples at the given task coordinates.
     Not thread-safe (one Solver inside).
     """
 
     def __init__(self, model: Pkm, options=None):
         self.model = model
+        self.delta = model.task_dof
+        self.n_a = model.n_actuators
+        self.redundant = bool(model.redundant)
+        self.twist_space = bool(model._model.twist_space_square)
         self.solver = Solver(model, options if options is not None else simulation_options())
-        self._poses = np.zeros((8, 4, 4))
-        self._twists = np.zeros((8, 4, 6))
-        for k in range(6):
-            self._twists[k + 1, 1, k] = 1.0
-        self._one_pose = np.zeros((1, 4, 4))
-        self._one_twist = np.zeros((1, 4, 6))
+        n = self.delta
+        # sample 0: at rest (gravity); 1: (x, dx, 0); 2..n+1: (x, dx, e_k)
+        self._X = np.zeros((n + 2, 5, n))
+        for k in range(n):
+            self._X[k + 2, 2, k] = 1.0
+        self._one = np.zeros((1, 5, n))
         self._potential_data = None
 
-    def _solve(self, poses, twists) -> dict:
+    def _solve(self, X) -> dict:
         # the C++ batch call without the Python-side input checks (inputs built here, finite
         # unless the integrator diverged, which the solver reports as a failed sample)
-        out = self.solver._solver.solve_pose_batch(poses, twists)
+        out = self.solver._solver.solve_task_batch(X)
         if out["failed_index"] >= 0:
-            raise SolveError(f"platform pose {np.round(poses[0], 6).tolist()}: {out['message']}")
+            raise SolveError(f"task coordinates {np.round(X[0, 0], 9).tolist()}: {out['message']}")
         return out
 
-    def terms(self, pose, V) -> TaskTerms:
-        """M_t, bias, gravity wrench, A, U, u0, theta, dtheta at the platform pose and body twist."""
-        self._poses[:] = pose
-        self._twists[:7, 0] = V
-        # sample 7: V = 0, dV = 0 -> gravity only (its twist rows stay zero)
-        out = self._solve(self._poses, self._twists)
-        A = np.array(self.solver._solver.actuator_matrix()[0])
-        u = out["u"]
-        U = (u[1:7] - u[0]).T
-        M = A @ U
-        return TaskTerms(M=M, bias=A @ u[0], gravity=A @ u[7], A=A, U=U, u0=u[0].copy(),
-                         theta=out["theta"][0].copy(), dtheta=out["dtheta"][0].copy(),
-                         actuation_condition=float(out["actuation_condition"][0]))
+    def jacobian_transpose(self, x) -> np.ndarray:
+        """J_IK^T (delta, n_a) at the solver's last sample, which must be at task coordinates x."""
+        if self.twist_space:
+            return task_screws(self.model, x).T @ np.asarray(self.solver._solver.actuator_matrix()[0])
+        return np.array(self.solver._solver.task_equations()[0])
 
-    def inverse(self, pose, V, dV, d2V=None, d3V=None) -> dict:
-        """One sample of the solver at a platform state: its dict of (L,) arrays."""
-        self._one_pose[0] = pose
-        self._one_twist[0] = 0.0
-        self._one_twist[0, 0] = V
-        self._one_twist[0, 1] = dV
-        if d2V is not None:
-            self._one_twist[0, 2] = d2V
-        if d3V is not None:
-            self._one_twist[0, 3] = d3V
-        out = self._solve(self._one_pose, self._one_twist)
+    def task_equations(self):
+        """(J_IK^T, dJ_IK^T, d2J_IK^T) at the solver's last sample (not for the 6-DOF hexapod)."""
+        if self.twist_space:
+            raise NotImplementedError("the 6-DOF hexapod is solved in platform-twist space")
+        out = self.solver._solver.task_equations()
+        return np.array(out[0]), np.array(out[1]), np.array(out[2])
+
+    def terms(self, x, dx) -> TaskTerms:
+        """M_t, bias, gravity, J_IK^T, U, u0, theta, dtheta at the task coordinates x and rates dx."""
+        X = self._X
+        X[:, 0] = x
+        X[1:, 1] = dx
+        out = self._solve(X)
+        J_T = self.jacobian_transpose(x)
+        u = out["u"]
+        U = (u[2:] - u[1]).T
+        return TaskTerms(M=J_T @ U, bias=J_T @ u[1], gravity=J_T @ u[0], J_T=J_T, U=U, u0=u[1].copy(),
+                         theta=out["theta"][1].copy(), dtheta=out["dtheta"][1].copy(),
+                         pose=out["platform_pose"][1].copy(), twist=out["platform_twist"][1, 0].copy(),
+                         actuation_condition=float(out["actuation_condition"][1]), redundant=self.redundant)
+
+    def inverse(self, X) -> dict:
+        """One sample of the solver for X (5, delta) (x and 4 derivatives): its dict of outputs."""
+        self._one[0] = X
+        out = self._solve(self._one)
         return {k: (v[0] if isinstance(v, np.ndarray) else v) for k, v in out.items()}
 
-    def second_twist_derivative(self, terms: TaskTerms, pose, V, dV, du) -> np.ndarray:
-        """d2V_p of a motion whose actuator-force rate is du, given C_p, V_p, dV_p.
+    def third_derivative(self, terms: TaskTerms, x, dx, d2x, u, du) -> np.ndarray:
+        """d3x of a motion (x, dx, d2x) whose actuator forces are u and their rate du (n_a,).
 
-        du = A^-1 (db - dA u) is affine in d2V_p with the same matrix U = A^-1 M_t as u in dV_p,
-        so d2V_p = U^-1 (du - du|_{d2V_p = 0}).
+        Differentiating the task equations, J_IK^T du + dJ_IK^T u = db with db affine in d3x
+        through M_t. Unless redundant the solver's du is J_IK^-T (db - dJ_IK^T u), affine in d3x
+        with the matrix U: d3x = U^-1 (du - du|_{d3x = 0}). Redundant: with (u*, du*) the solver's
+        minimum-norm forces at d3x = 0, M_t d3x = J_IK^T (du - du*) + dJ_IK^T (u - u*).
         """
-        du0 = self.inverse(pose, V, dV)["du"]
-        return np.linalg.solve(terms.U, np.asarray(du, float) - du0)
+        X = np.zeros((5, self.delta))
+        X[0], X[1], X[2] = x, dx, d2x
+        s = self.inverse(X)
+        du = np.asarray(du, float)
+        if not self.redundant:
+            return np.linalg.solve(terms.U, du - s["du"])
+        J_T, dJ_T, _ = self.task_equations()
+        return np.linalg.solve(terms.M, J_T @ (du - s["du"]) + dJ_T @ (np.asarray(u, float) - s["u"]))
 
     # -- energy --------------------------------------------------------------------------------
     def _potential_setup(self):
         g = np.asarray(self.model.gravity, float)
         bodies = []
-        # home body frames: the limb body poses with the platform at home (all joint values 0)
-        home_frames = self.limb_body_poses(self.model.platform_home)
+        # home body frames: the limb body poses with the platform at home (task coordinates 0)
+        home_frames = self.limb_body_poses(np.zeros(self.delta))
         for l in range(self.model.n_limbs):
             frames = home_frames[l]
             for k, body in enumerate(self.model.spec["limbs"][l]["bodies"]):
@@ -301,20 +381,20 @@ class TaskDynamics:
         p = self.model.spec["platform"]
         self._potential_data = (g, bodies, float(p["mass"]), np.append(np.asarray(p.get("com", [0, 0, 0]), float), 1.0))
 
-    def potential_energy(self, pose) -> float:
-        """Gravity potential -sum m_i g . c_i of platform and limb bodies (world COMs), zero at z = 0."""
+    def potential_energy(self, x) -> float:
+        """Gravity potential -sum m_i g . c_i of platform and limb bodies (world COMs), zero at the origin."""
         if self._potential_data is None:
             self._potential_setup()
         g, bodies, m_p, com_p = self._potential_data
-        self.inverse(pose, np.zeros(6), np.zeros(6))
-        C = self.solver.limb_body_poses()
-        e = -m_p * float(g @ (pose @ com_p)[:3])
+        C = self.limb_body_poses(x)
+        e = -m_p * float(g @ (task_pose(self.model, x) @ com_p)[:3])
         for l, k, m, c in bodies:
             e -= m * float(g @ (C[l, k] @ c)[:3])
         return e
 
-    def limb_body_poses(self, pose) -> np.ndarray:
-        """(L, 6, 4, 4) world poses of the limb bodies with the platform at pose."""
-        self.inverse(pose, np.zeros(6), np.zeros(6))
+    def limb_body_poses(self, x) -> np.ndarray:
+        """(L, 6, 4, 4) world poses of the limb bodies with the platform at task coordinates x."""
+        X = np.zeros((5, self.delta))
+        X[0] = x
+        self.inverse(X)
         return np.array(self.solver.limb_body_poses())
-
