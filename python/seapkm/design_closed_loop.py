@@ -104,8 +104,8 @@ def closed_loop_task(spec: dict, trajectory, settings: dict, K, M_m, D_m) -> dic
     from seapkm.simulate import SimulationError, scaled_model, simulate
 
     spec = dict(spec)
-    spec["actuators"] = {"stiffness": [float(x) for x in K], "motor_inertia": [float(x) for x in M_m],
-                         "motor_damping": [float(x) for x in D_m]}
+    spec["actuators"] = {**spec.get("actuators", {}), "stiffness": [float(x) for x in K],
+                         "motor_inertia": [float(x) for x in M_m], "motor_damping": [float(x) for x in D_m]}
     model = model_from_dict(spec)
     plant = scaled_model(model, settings["mass_scale"]) if settings["mass_scale"] != 1.0 else model
     duration = min(settings["duration"], trajectory.duration)

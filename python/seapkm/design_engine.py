@@ -64,6 +64,8 @@ def _canonical(obj) -> bytes:
 def task_key(model_spec: dict, motion_hash: str, solver: dict) -> str:
     """Hash of what a solve depends on: the model without its SEA parameters, the motion, the options."""
     spec = {k: v for k, v in model_spec.items() if k not in ("actuators", "name", "description", "notes")}
+    # what else the actuators section holds (e.g. a redundancy rule and its weights) changes u
+    spec["actuators"] = {k: v for k, v in model_spec.get("actuators", {}).items() if k not in SEA_PARAMETERS}
     h = hashlib.sha256(ALGORITHM.encode())
     h.update(_canonical(spec))
     h.update(motion_hash.encode())

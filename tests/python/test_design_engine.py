@@ -301,3 +301,26 @@ def test_closed_loop_candidates_run_once(folder, cluster):
     again = design(path, out, scheduler=cluster.address, progress=False, png=False)
     assert [r["max_pos_err"] for r in again.table.closed_loop] == [r["max_pos_err"] for r in rows]
     assert again.stats.tasks_run == 0 and time.perf_counter() - t0 < 10
+
+
+def test_redundant_planar_mechanism_with_four_actuators(folder, cluster):
+    from pkm_references import ROOT
+
+    model = os.path.join(ROOT, "examples", "models", "planar_4rrr_redundant.yaml")
+    traj = os.path.join(ROOT, "examples", "trajectories", "planar_4rrr_circle.yaml")
+    if not os.path.exists(model):
+        pytest.skip("planar_4rrr_redundant.yaml not in this checkout")
+    d = {"seapkm": 1, "model": model, "motions": [traj],
+         "variables": [{"name": "K_4", "parameter": "stiffness", "actuators": [4], "values": [50.0, 500.0, 5000.0]},
+                       {"name": "M", "parameter": "motor_inertia", "values": [0.01, 0.05]}],
+         "limits": {"peak_tau": [5, 5, 5, 5], "peak_deflection": 0.5},
+         "closed_loop": {"duration": 0.1, "rate": 100, "candidates": 1}}
+    path = str(folder / "planar.yaml")
+    with open(path, "w") as f:
+        yaml.safe_dump(d, f)
+    run = design(path, str(folder / "planar_out"), scheduler=cluster.address, progress=False, png=False)
+    assert run.study.n_actuators == 4 and len(run.table) == 6
+    data = read_dataset(str(folder / "planar_out"))
+    assert "peak_tau_4" in data and "peak_tau_5" not in data and len(data["task"]) == 6
+    assert set(data["stiffness_4"]) == {50.0, 500.0, 5000.0}
+    assert run.table.closed_loop and run.table.closed_loop[0]["error"] == ""

@@ -5,8 +5,8 @@ q_m, dq_m, d2q_m and the motor force tau from one solve of the torso plus the cl
 full `seapkm.solve` of the model with those parameters to 1e-12 relative; the figures of merit
 (peak |tau|, RMS tau, peak power, deflection, motor speed) equal those computed from the full
 solves; the per-actuator de-duplication changes nothing; a Gough-Stewart builder geometry
-(seapkm.design_engine.solve_task) gives the same figures as a full solve of that geometry.
-Runtime about 3 s.
+(seapkm.design_engine.solve_task) gives the same figures as a full solve of that geometry; the
+shipped mechanisms with 2, 3 and 4 (redundant) actuators pass the same comparison. Runtime about 3 s.
 """
 
 from __future__ import annotations
@@ -38,7 +38,7 @@ def _designs(L, rng):
 
 def _full_solve(model, traj, K, M, D):
     spec = copy.deepcopy(model.to_dict())
-    spec["actuators"] = {"stiffness": K.tolist(), "motor_inertia": M.tolist(), "motor_damping": D.tolist()}
+    spec["actuators"].update({"stiffness": K.tolist(), "motor_inertia": M.tolist(), "motor_damping": D.tolist()})
     return seapkm.solve(seapkm.model_from_dict(spec), traj)
 
 
@@ -133,3 +133,33 @@ def test_builder_geometry_task_equals_a_full_solve(tmp_path):
             full = _full_solve(seapkm.model_from_dict(spec), study.motions[0].trajectory, K[s], M[s], D[s])
             assert _rel(out["metrics"]["peak_tau"][s], np.abs(full.tau).max(0)) <= RTOL
             assert _rel(out["metrics"]["peak_motor_speed"][s], np.abs(full.dqm).max(0)) <= RTOL
+
+
+# every shipped mechanism with its trajectory: 2, 3, 4 (redundant) and 6 actuators
+MECHANISMS = [("five_bar", "five_bar_circle"), ("planar_3rrr", "planar_3rrr_circle"),
+              ("planar_4rrr_redundant", "planar_4rrr_circle"), ("delta_3ruu", "delta_pick")]
+
+
+@pytest.mark.parametrize("model_name, traj_name", MECHANISMS)
+def test_closed_form_on_any_number_of_actuators(model_name, traj_name):
+    import os
+
+    from pkm_references import ROOT
+
+    path = os.path.join(ROOT, "examples", "models", f"{model_name}.yaml")
+    if not os.path.exists(path):
+        pytest.skip(f"{path} not in this checkout")
+    model = seapkm.load_model(path)
+    traj = seapkm.load_trajectory(os.path.join(ROOT, "examples", "trajectories", f"{traj_name}.yaml"))
+    base = seapkm.solve(model, traj)
+    L = base.u.shape[1]
+    assert L == len(model.stiffness)
+    K, M, D = _designs(L, np.random.default_rng(L))
+    got = design_metrics(base, K, M, D)
+    for s in range(len(K)):
+        full = _full_solve(model, traj, K[s], M[s], D[s])
+        closed = sea_signals(base, K[s], M[s], D[s])
+        for key in ("qm", "dqm", "d2qm", "tau"):
+            assert _rel(closed[key], getattr(full, key)) <= RTOL, (model_name, s, key)
+        assert _rel(got["peak_tau"][s], np.abs(full.tau).max(0)) <= RTOL
+        assert _rel(got["peak_power"][s], np.abs(full.tau * full.dqm).max(0)) <= RTOL
