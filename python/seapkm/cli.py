@@ -2,7 +2,8 @@
 
 User mistakes are reported in one line on stderr without a traceback. Exit codes:
 0 success, 1 the computation failed (unreachable pose, limit, singularity), 2 bad input
-(usage, malformed or invalid files), 3 output could not be written.
+(usage, malformed or invalid files), 3 output could not be written, 130 interrupted (Ctrl-C),
+141 the output pipe was closed (`seapkm solve ... | head`).
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import textwrap
 import numpy as np
 
 EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_OUTPUT = 0, 1, 2, 3
+EXIT_BROKEN_PIPE = 128 + 13  # the shell's code for a command ended by SIGPIPE
 
 EPILOG = textwrap.dedent("""\
     examples:
@@ -108,14 +110,24 @@ def cmd_solve(args) -> int:
 
 
 def summary_rows(results):
-    """(label, value, unit) rows of the terminal summary."""
-    unit_u = "N" if all(t == "prismatic" for t in results.model.actuated_types) else "N or N m"
-    rows = [
-        ("peak |u|", np.abs(results.u).max(), unit_u),
-        ("peak |du|", np.abs(results.du).max(), unit_u + "/s"),
-        ("peak |d2u|", np.abs(results.d2u).max(), unit_u + "/s^2"),
-        ("peak |tau|", np.abs(results.tau).max(), unit_u),
-        ("peak spring deflection |q_m - theta|", np.abs(results.deflection).max(), "m or rad"),
+    """(label, value, unit) rows of the terminal summary: units per actuator kind (prismatic N, m;
+    revolute N m, rad), one row per kind for a model with both."""
+    from seapkm.plots import UNITS, kind_groups
+
+    model = getattr(results, "model", None)
+    types = model.actuated_types if model is not None else getattr(results, "actuated_types", [None])
+    groups = kind_groups(types)
+    rows = []
+    for key, label, suffix in (("u", "peak |u|", ""), ("du", "peak |du|", "/s"), ("d2u", "peak |d2u|", "/s^2"),
+                               ("tau", "peak |tau|", "")):
+        for kind, idx in groups:
+            tag = f" ({kind} actuators)" if len(groups) > 1 else ""
+            rows.append((label + tag, np.abs(getattr(results, key)[:, idx]).max(), UNITS[kind]["force"] + suffix))
+    for kind, idx in groups:
+        tag = f" ({kind} actuators)" if len(groups) > 1 else ""
+        rows.append(("peak spring deflection |q_m - theta|" + tag, np.abs(results.deflection[:, idx]).max(),
+                     UNITS[kind]["pos"]))
+    rows += [
         ("worst limb condition number", results.limb_condition.max(), ""),
         ("worst actuation condition number", results.actuation_condition.max(), ""),
         ("computation time per sample", results.seconds_per_sample * 1e6, "us"),
@@ -146,13 +158,22 @@ def cmd_check(args) -> int:
     except SolveError as e:
         print(f"trajectory NOT OK: {e}")
         return EXIT_FAILED
-    for l, name in enumerate(model.limb_names):
-        k = model.actuated[l]
+    names = model.actuator_names
+    width = max(len(n) for n in names + model.limb_names)
+    for i, (l, k) in enumerate(model.actuators):
         lo, hi = model.joint_limits(l)[k]
-        th = results.theta[:, l]
+        th = results.theta[:, i]
         margin = min(th.min() - lo, hi - th.max())
-        print(f"  {name}: actuated coordinate in [{th.min():.5g}, {th.max():.5g}], limit margin {margin:.4g}, "
-              f"worst condition number {results.limb_condition[:, l].max():.4g}")
+        unit = "m" if model.joint_types[l][k] == "prismatic" else "rad"
+        one = sum(1 for m, _ in model.actuators if m == l) == 1
+        cond = f", worst condition number {results.limb_condition[:, l].max():.4g}" if one else ""
+        print(f"  {names[i]:<{width}}: actuated coordinate in [{th.min():.5g}, {th.max():.5g}] {unit}, "
+              f"limit margin {margin:.4g} {unit}{cond}")
+    for l, name in enumerate(model.limb_names):
+        n_act = sum(1 for m, _ in model.actuators if m == l)
+        if n_act != 1:
+            print(f"  {name:<{width}}: {'passive limb' if n_act == 0 else f'{n_act} actuators'}, worst condition "
+                  f"number {results.limb_condition[:, l].max():.4g}")
     print(f"  actuation condition number: worst {results.actuation_condition.max():.4g}")
     print("trajectory OK: reachable, within limits, conditioning below the threshold")
     return EXIT_OK
@@ -179,8 +200,9 @@ def cmd_simulate(args) -> int:
             raise UserError(f"{name}: expected a positive number, got {value:g}")
     if args.duration is not None and not (np.isfinite(args.duration) and args.duration > 0):
         raise UserError(f"--duration: expected a positive number of seconds, got {args.duration:g}")
-    if args.offset is not None and not np.all(np.isfinite(args.offset)):
-        raise UserError("--offset: expected 6 finite numbers (x y z in m, a b c in rad)")
+    if args.offset is not None and (len(args.offset) != model.task_dof or not np.all(np.isfinite(args.offset))):
+        raise UserError(f"--offset: expected {model.task_dof} finite numbers, one per task coordinate of the model "
+                        f"[{', '.join(model.task)}] (x y z in m, a b c in rad), got {len(args.offset)}")
     gains = {}
     if args.controller == "flatness":
         gains = {"pole": args.pole, "integral": not args.no_integral}
@@ -288,8 +310,9 @@ def build_parser() -> argparse.ArgumentParser:
     sm.add_argument("--duration", type=float, metavar="T", help="simulated seconds (default: the trajectory's)")
     sm.add_argument("--mass-scale", type=float, default=1.0, metavar="S",
                     help="plant masses and inertias x S (the controller keeps the nominal model)")
-    sm.add_argument("--offset", type=float, nargs=6, metavar=("X", "Y", "Z", "A", "B", "C"),
-                    help="initial platform offset in task coordinates (m, rad)")
+    sm.add_argument("--offset", type=float, nargs="+", metavar="X",
+                    help="initial platform offset, one number per task coordinate of the model in its order "
+                         "(x y z in m, a b c in rad)")
     sm.add_argument("--rtol", type=float, default=1e-8, help="integrator relative tolerance (default 1e-8)")
     sm.add_argument("--atol", type=float, default=1e-10, help="integrator absolute tolerance (default 1e-10)")
     sm.add_argument("--rate", type=float, help="output samples per second (default: the trajectory's)")
@@ -328,7 +351,9 @@ def main(argv=None) -> int:
         parser.print_help()
         return EXIT_INPUT
     try:
-        return args.func(args)
+        code = args.func(args)
+        sys.stdout.flush()  # inside the try: a closed pipe shows up here, not at interpreter exit
+        return code
     except UserError as e:
         print(f"seapkm {args.command}: error: {e}", file=sys.stderr)
         return e.code
@@ -341,6 +366,19 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print(f"seapkm {args.command}: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # the reader went away (`seapkm solve ... | head`): stop quietly, as a SIGPIPE would
+        _silence_stdout()
+        return EXIT_BROKEN_PIPE
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null so that the interpreter's final flush cannot fail again."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
 
 
 if __name__ == "__main__":

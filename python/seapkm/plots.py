@@ -1,7 +1,8 @@
 """PNG plots of a solved trajectory (matplotlib, Agg backend: no display needed).
 
-Every figure uses one colour per actuator (:data:`ACTUATOR_COLORS`, the same colours as report.html)
-and one legend per figure. Inputs are a :class:`seapkm.report.ResultsTable` (read from results.csv)
+Every figure uses one colour per actuator (:data:`ACTUATOR_COLORS`, the same colours as report.html;
+a limb has the colour of its first actuator) and one legend per figure; units are SI, per actuator
+kind (prismatic: m, N; revolute: rad, N m). Inputs are a :class:`seapkm.report.ResultsTable` (read from results.csv)
 and, for leg lengths, the model.
 """
 
@@ -14,7 +15,7 @@ import numpy as np
 
 from seapkm.io_utils import atomic_write_bytes
 
-__all__ = ["ACTUATOR_COLORS", "actuator_color", "actuator_units", "write_plots", "PLOT_FILES"]
+__all__ = ["ACTUATOR_COLORS", "UNITS", "actuator_color", "actuator_units", "kind_groups", "write_plots", "PLOT_FILES"]
 
 # Okabe-Ito colour-blind safe palette (yellow left out: unreadable on white), then a few extras
 ACTUATOR_COLORS = ("#0072B2", "#E69F00", "#009E73", "#D55E00", "#CC79A7", "#56B4E9",
@@ -27,14 +28,29 @@ def actuator_color(i: int) -> str:
     return ACTUATOR_COLORS[i % len(ACTUATOR_COLORS)]
 
 
+# display units per actuator kind (SI): by the joint type of the actuator
+UNITS = {
+    "prismatic": {"pos": "m", "vel": "m/s", "force": "N", "stiffness": "N/m"},
+    "revolute": {"pos": "rad", "vel": "rad/s", "force": "N m", "stiffness": "N m/rad"},
+    None: {"pos": "m or rad", "vel": "m/s or rad/s", "force": "N or N m", "stiffness": "N/m or N m/rad"},
+}
+
+
+def kind_groups(actuated_types) -> list[tuple]:
+    """[(kind, [actuator indices])]: one group per joint type of the actuators, prismatic first;
+    a single group (all indices) when every actuator is of one kind or the kinds are unknown."""
+    kinds = [k if k in ("prismatic", "revolute") else None for k in actuated_types]
+    if None in kinds or len(set(kinds)) <= 1:
+        return [(kinds[0] if kinds and None not in kinds else None, list(range(len(kinds))))]
+    return [(k, [i for i, x in enumerate(kinds) if x == k]) for k in ("prismatic", "revolute") if k in kinds]
+
+
 def actuator_units(actuated_types) -> dict:
-    """Display units of the actuator quantities: mm and N when every actuator is prismatic,
-    SI (m or rad, N or N m) otherwise. Returns scale factors and unit strings."""
-    if all(t == "prismatic" for t in actuated_types):
-        return {"pos": (1e3, "mm"), "vel": (1e3, "mm/s"), "force": (1.0, "N")}
-    if all(t == "revolute" for t in actuated_types):
-        return {"pos": (1.0, "rad"), "vel": (1.0, "rad/s"), "force": (1.0, "N m")}
-    return {"pos": (1.0, "m or rad"), "vel": (1.0, "m/s or rad/s"), "force": (1.0, "N or N m")}
+    """Display units of the actuator quantities (SI, scale 1): m and N when every actuator is
+    prismatic, rad and N m when every one is revolute, "m or rad" otherwise (kind_groups splits)."""
+    kind = kind_groups(actuated_types)[0][0] if len(kind_groups(actuated_types)) == 1 else None
+    U = UNITS[kind]
+    return {"pos": (1.0, U["pos"]), "vel": (1.0, U["vel"]), "force": (1.0, U["force"])}
 
 
 def _pyplot():
@@ -87,8 +103,8 @@ def _save(fig, path):
     atomic_write_bytes(path, buf.getvalue())
 
 
-def _lines(ax, t, y, ylabel, title, scale=1.0):
-    for i in range(y.shape[1]):
+def _lines(ax, t, y, ylabel, title, idx=None, scale=1.0):
+    for i in (range(y.shape[1]) if idx is None else idx):
         ax.plot(t, y[:, i] * scale, color=actuator_color(i))
     ax.set_ylabel(ylabel)
     ax.set_title(title, loc="left")
@@ -126,7 +142,11 @@ def _finish(plt, fig, axes, names, folder, filename, extra=None, legend=True):
 
 
 def write_plots(table, model, folder: str) -> list[str]:
-    """Write the PNG plots into folder; returns their paths (PLOT_FILES order)."""
+    """Write the PNG plots into folder; returns their paths (PLOT_FILES order).
+
+    Units per actuator kind (prismatic: m, N; revolute: rad, N m); a model with both kinds gets
+    one axis per kind for every actuator quantity. The task plot shows the model's task
+    coordinates (x y z in m, a b c in rad)."""
     plt = _pyplot()
     _style(plt)
     names = table.names
@@ -134,50 +154,63 @@ def write_plots(table, model, folder: str) -> list[str]:
     step = max(1, len(table.t) // 2500)
     table = _Decimated(table, step)
     t = table.t
-    units = actuator_units(table.actuated_types)
-    ps, pu = units["pos"]
-    vs, vu = units["vel"]
-    fu = units["force"][1]
+    groups = kind_groups(table.actuated_types)
+    G = len(groups)
     sub = f"{table.model_name}: {table._n_total} samples over {t[-1] - t[0]:.3g} s"
     paths = []
 
-    # inverse kinematics: leg lengths (prismatic legs), actuated coordinates and their rates
+    def tag(kind):
+        return f" ({kind} joints)" if G > 1 else ""
+
+    # inverse kinematics: leg lengths (UPS legs), actuated coordinates and their rates
     from seapkm.report import has_leg_lengths
 
-    rows = 3 if has_leg_lengths(model) else 2
-    fig, axes = _figure(plt, rows, "Inverse kinematics of the actuated joints", sub)
-    k = 0
-    if rows == 3:
-        lengths = table.leg_lengths(model)
-        _lines(axes[0], t, lengths, "length (mm)", "leg length = home length + theta", 1e3)
-        k = 1
-    _lines(axes[k], t, table.theta, f"theta ({pu})", "actuated coordinate theta (from home)", ps)
-    _lines(axes[k + 1], t, table.dtheta, f"dtheta ({vu})", "rate dtheta", vs)
+    legs = has_leg_lengths(model)
+    fig, axes = _figure(plt, 2 * G + legs, "Inverse kinematics of the actuated joints", sub)
+    r = 0
+    if legs:
+        _lines(axes[0], t, table.leg_lengths(model), "length (m)", "leg length = home length + theta")
+        r = 1
+    for kind, idx in groups:
+        U = UNITS[kind]
+        _lines(axes[r], t, table.theta, f"theta ({U['pos']})", "actuated coordinate theta (from home)" + tag(kind), idx)
+        _lines(axes[r + 1], t, table.dtheta, f"dtheta ({U['vel']})", "rate dtheta" + tag(kind), idx)
+        r += 2
     paths.append(_finish(plt, fig, axes, names, folder, "ik.png"))
 
     # actuator forces and their first two time derivatives
-    fig, axes = _figure(plt, 3, "Actuator forces u and their time derivatives", sub)
-    _lines(axes[0], t, table.u, f"u ({fu})", "actuator force u")
-    _lines(axes[1], t, table.du, f"du ({fu}/s)", "first derivative du")
-    _lines(axes[2], t, table.d2u, f"d2u ({fu}/s²)", "second derivative d2u")
+    fig, axes = _figure(plt, 3 * G, "Actuator forces u and their time derivatives", sub)
+    for g, (kind, idx) in enumerate(groups):
+        fu = UNITS[kind]["force"]
+        _lines(axes[3 * g], t, table.u, f"u ({fu})", "actuator force u" + tag(kind), idx)
+        _lines(axes[3 * g + 1], t, table.du, f"du ({fu}/s)", "first derivative du" + tag(kind), idx)
+        _lines(axes[3 * g + 2], t, table.d2u, f"d2u ({fu}/s²)", "second derivative d2u" + tag(kind), idx)
     paths.append(_finish(plt, fig, axes, names, folder, "forces.png"))
 
     # spring deflection
-    fig, axes = _figure(plt, 1, "Spring deflection of the series elastic actuators", sub, 3.2)
-    _lines(axes[0], t, table.deflection, f"q_m - theta ({pu})", "deflection q_m - theta = u / K", ps)
+    fig, axes = _figure(plt, G, "Spring deflection of the series elastic actuators", sub, 3.2)
+    for g, (kind, idx) in enumerate(groups):
+        _lines(axes[g], t, table.deflection, f"q_m - theta ({UNITS[kind]['pos']})",
+               "deflection q_m - theta = u / K" + tag(kind), idx)
     paths.append(_finish(plt, fig, axes, names, folder, "deflection.png"))
 
     # motor force (feed-forward) against the actuator force
-    fig, axes = _figure(plt, 2, "Motor force tau (SEA feed-forward)", sub, 2.6)
-    _lines(axes[0], t, table.tau, f"tau ({fu})", "motor force tau = M_m (d2theta + d2u / K) + D_m dq_m + u")
-    _lines(axes[1], t, table.tau - table.u, f"tau - u ({fu})", "motor dynamics part tau - u")
+    fig, axes = _figure(plt, 2 * G, "Motor force tau (SEA feed-forward)", sub, 2.6)
+    for g, (kind, idx) in enumerate(groups):
+        fu = UNITS[kind]["force"]
+        _lines(axes[2 * g], t, table.tau, f"tau ({fu})",
+               "motor force tau = M_m (d2theta + d2u / K) + D_m dq_m + u" + tag(kind), idx)
+        _lines(axes[2 * g + 1], t, table.tau - table.u, f"tau - u ({fu})", "motor dynamics part tau - u" + tag(kind), idx)
     paths.append(_finish(plt, fig, axes, names, folder, "tau.png"))
 
-    # condition numbers, log scale
+    # condition numbers, log scale: one line per limb in the limb's colour
+    from seapkm.report import limb_colors
+
+    lcolors = limb_colors(model) if model is not None else [actuator_color(l) for l in range(table.n_limbs)]
     fig, axes = _figure(plt, 1, "Condition numbers (distance from singularities)", sub, 3.4)
     ax = axes[0]
-    for i in range(table.limb_condition.shape[1]):
-        ax.semilogy(t, table.limb_condition[:, i], color=actuator_color(i))
+    for l in range(table.limb_condition.shape[1]):
+        ax.semilogy(t, table.limb_condition[:, l], color=lcolors[l])
     ax.semilogy(t, table.actuation_condition, color="#222222", ls="--", lw=2.0)
     from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
@@ -187,20 +220,26 @@ def write_plots(table, model, folder: str) -> list[str]:
     ax.set_ylabel("condition number (-)")
     ax.set_title("limb Jacobians (solid) and actuation matrix (dashed)", loc="left")
     ax.margins(x=0)
-    paths.append(_finish(plt, fig, axes, names, folder, "condition.png", extra=[("actuation", "#222222", "--")]))
+    extra = []
+    if model is not None:
+        per_limb = [sum(1 for m, _ in model.actuators if m == l) for l in range(model.n_limbs)]
+        extra = [(f"{model.limb_names[l]} (limb)", lcolors[l], "-") for l in range(model.n_limbs) if per_limb[l] != 1]
+    paths.append(_finish(plt, fig, axes, names, folder, "condition.png",
+                         extra=extra + [("actuation", "#222222", "--")]))
 
-    # the task-space trajectory that was solved
-    fig, axes = _figure(plt, 2, "Platform motion (task coordinates from home)", sub, 2.6)
-    task_colors = ("#4C72B0", "#DD8452", "#55A868")
-    for j, name in enumerate("xyz"):
-        axes[0].plot(t, table.task[:, j] * 1e3, color=task_colors[j], label=name)
-    for j, name in enumerate("abc"):
-        axes[1].plot(t, np.degrees(table.task[:, 3 + j]), color=task_colors[j], label=name)
-    axes[0].set_ylabel("position (mm)")
-    axes[0].set_title("translation x, y, z", loc="left")
-    axes[1].set_ylabel("angle (deg)")
-    axes[1].set_title("rotation a, b, c  (R = R_home Rx(a) Ry(b) Rz(c))", loc="left")
-    for ax in axes:
+    # the task-space trajectory that was solved: the model's task coordinates
+    task_names = list(getattr(table, "task_names", "xyzabc"))
+    trans = [j for j, n in enumerate(task_names) if n in "xyz"]
+    rot = [j for j, n in enumerate(task_names) if n in "abc"]
+    panels = [p for p in ((trans, "position (m)", "translation {} (from home)", 1.0),
+                          (rot, "angle (rad)", "rotation {}  (R = R_home Rx(a) Ry(b) Rz(c))", 1.0)) if p[0]]
+    fig, axes = _figure(plt, len(panels), "Platform motion (task coordinates from home)", sub, 2.6)
+    task_colors = {"x": "#4C72B0", "y": "#DD8452", "z": "#55A868", "a": "#4C72B0", "b": "#DD8452", "c": "#55A868"}
+    for ax, (cols, ylabel, title, scale) in zip(axes, panels):
+        for j in cols:
+            ax.plot(t, table.task[:, j] * scale, color=task_colors[task_names[j]], label=task_names[j])
+        ax.set_ylabel(ylabel)
+        ax.set_title(title.format(", ".join(task_names[j] for j in cols)), loc="left")
         ax.margins(x=0)
         ax.legend(loc="upper right", ncol=3, fontsize=9)
     paths.append(_finish(plt, fig, axes, names, folder, "task.png", legend=False))

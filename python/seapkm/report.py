@@ -1,10 +1,17 @@
 """The report of a solved trajectory: PNG plots and one self-contained ``report.html``.
 
 ``report.html`` embeds its script, style and data (no network request of any kind, works offline
-from a file): a 3D animation of base, legs and platform along the trajectory (legs coloured by the
-actuator force), interactive time plots linked to the animation, the summary table and the model
-summary. The viewer is hand-written 2D-canvas JavaScript (python/seapkm/assets/): about 30 kB, no
-WebGL (so it also draws on machines and headless browsers without a GPU), no third-party code.
+from a file): a 3D animation of the mechanism along the trajectory (every limb drawn as the chain
+of its joint points in its identity colour, the actuator force as a ring at each actuated joint
+with its colour bar; planar models seen from above), interactive time plots linked to the
+animation, the summary table and the model summary. The viewer is hand-written 2D-canvas
+JavaScript (python/seapkm/assets/): no WebGL (so it also draws on machines and headless browsers
+without a GPU), no third-party code.
+
+Works for any model (docs/formats.md): the results file carries the model's task coordinates and
+n_a actuator groups; the joint positions of the animation are rebuilt from the model (the
+results folder holds model.yaml) by the limb inverse kinematics at the task coordinates of the
+file and the product of exponentials of each limb.
 
 Entry points: :func:`report_from_folder` (``seapkm report``) and :func:`write_report`.
 """
@@ -19,10 +26,10 @@ import os
 import numpy as np
 
 from seapkm.io_utils import atomic_write_text
-from seapkm.pkm import rpy_matrix
+from seapkm.pkm import TASK_NAMES, rpy_matrix
 
 __all__ = ["ResultsTable", "read_results", "report_from_folder", "write_report", "platform_poses",
-           "animation_geometry"]
+           "animation_geometry", "limb_joint_values", "limb_chains"]
 
 _ASSETS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "assets")
 _PER_ACTUATOR = ("theta", "dtheta", "d2theta", "u", "du", "d2u", "qm", "dqm", "d2qm", "tau")
@@ -30,51 +37,80 @@ _PER_ACTUATOR = ("theta", "dtheta", "d2theta", "u", "du", "d2u", "qm", "dqm", "d
 # the animation plays at this frame rate at most; the time plots keep at most this many points
 ANIMATION_FPS = 30.0
 PLOT_POINTS = 1500
+# colour of a limb without an actuator (a passive constraining limb)
+PASSIVE_COLOR = "#9AA3B5"
 
 
 class ResultsTable:
-    """The columns of a results.csv as arrays: ``t`` (N,), ``task`` (N, 6) = x, y, z, a, b, c;
-    per actuator (N, L): theta .. tau as in the file, ``deflection`` = qm - theta,
-    ``limb_condition``; ``actuation_condition`` (N,). ``names``/``actuated_types`` come from the
-    model when one is given (else actuator 1..L, prismatic)."""
+    """The columns of a results.csv as arrays: ``t`` (N,), ``task`` (N, delta) the task coordinates
+    named ``task_names`` (the model's, in its order); per actuator (N, n_a): theta .. tau as in the
+    file, ``deflection`` = qm - theta; ``limb_condition`` (N, L); ``actuation_condition`` (N,).
+    ``names``, ``limb_names`` and ``actuated_types`` come from the model when one is given (else
+    actuator 1..n_a, limb 1..L and unknown joint types)."""
 
     def __init__(self, columns: dict, model=None, path: str = "results.csv"):
         self.path = path
-        need = ["t", "x", "y", "z", "a", "b", "c"]
-        missing = [c for c in need if c not in columns]
-        L = 0
-        while f"theta_{L + 1}" in columns:
-            L += 1
-        if L == 0:
+        missing = [c for c in ("t",) if c not in columns]
+        task_names = [n for n in TASK_NAMES if n in columns]
+        if model is not None:
+            missing += [n for n in model.task if n not in columns]
+            task_names = list(model.task)
+        elif not task_names:
+            missing.append("x")
+        n_a = 0
+        while f"theta_{n_a + 1}" in columns:
+            n_a += 1
+        if n_a == 0:
             missing.append("theta_1")
-        for i in range(1, L + 1):
+        for i in range(1, n_a + 1):
             missing += [f"{k}_{i}" for k in _PER_ACTUATOR if f"{k}_{i}" not in columns]
-            if f"cond_J_{i}" not in columns:
-                missing.append(f"cond_J_{i}")
+        n_limbs = 0
+        while f"cond_J_{n_limbs + 1}" in columns:
+            n_limbs += 1
+        if n_limbs == 0:
+            missing.append("cond_J_1")
         if "cond_A" not in columns:
             missing.append("cond_A")
         if missing:
             raise ValueError(f"{path}: missing column(s) {', '.join(missing[:6])}"
                              f"{' ...' if len(missing) > 6 else ''} (see docs/formats.md)")
-        self.n_actuators = L
+        if model is not None:
+            if model.n_actuators != n_a:
+                raise ValueError(f"{path}: {n_a} actuators in the file but the model {model.name!r} has "
+                                 f"{model.n_actuators}")
+            if model.n_limbs != n_limbs:
+                raise ValueError(f"{path}: {n_limbs} limbs (cond_J_1..cond_J_{n_limbs}) in the file but the model "
+                                 f"{model.name!r} has {model.n_limbs}")
+            extra = [n for n in TASK_NAMES if n in columns and n not in model.task]
+            if extra:
+                raise ValueError(f"{path}: task coordinate column(s) {', '.join(extra)} in the file but the model "
+                                 f"{model.name!r} has the task coordinates [{', '.join(model.task)}]")
+        self.n_actuators = n_a
+        self.n_limbs = n_limbs
         self.t = columns["t"]
-        self.task = np.column_stack([columns[c] for c in "xyzabc"])
+        self.task_names = task_names
+        self.task = np.column_stack([columns[c] for c in task_names])
         for k in _PER_ACTUATOR:
-            setattr(self, k, np.column_stack([columns[f"{k}_{i}"] for i in range(1, L + 1)]))
+            setattr(self, k, np.column_stack([columns[f"{k}_{i}"] for i in range(1, n_a + 1)]))
         self.deflection = self.qm - self.theta
-        self.limb_condition = np.column_stack([columns[f"cond_J_{i}"] for i in range(1, L + 1)])
+        self.limb_condition = np.column_stack([columns[f"cond_J_{i}"] for i in range(1, n_limbs + 1)])
         self.actuation_condition = columns["cond_A"]
-        if model is not None and model.n_limbs != L:
-            raise ValueError(f"{path}: {L} actuators in the file but the model {model.name!r} has {model.n_limbs} limbs")
         self.model = model
-        self.names = list(model.limb_names) if model is not None else [f"actuator {i}" for i in range(1, L + 1)]
-        self.actuated_types = model.actuated_types if model is not None else ["prismatic"] * L
-        self.model_name = model.name if model is not None else "results"
+        if model is not None:
+            self.names = list(model.actuator_names)
+            self.limb_names = list(model.limb_names)
+            self.actuated_types = list(model.actuated_types)
+            self.model_name = model.name
+        else:
+            self.names = [f"actuator {i}" for i in range(1, n_a + 1)]
+            self.limb_names = [f"limb {l}" for l in range(1, n_limbs + 1)]
+            self.actuated_types = [None] * n_a
+            self.model_name = "results"
         self.seconds_per_sample = float("nan")
 
     def leg_lengths(self, model) -> np.ndarray:
         """(N, L) distance between base and platform anchor = home length + theta (UPS legs)."""
-        home = platform_poses(model, np.zeros((1, 6)))[0]
+        home = platform_poses(model, np.zeros((1, model.task_dof)))[0]
         P = model.platform_points() @ home[:3, :3].T + home[:3, 3]
         home_length = np.linalg.norm(P - model.base_points(), axis=1)
         return home_length[None, :] + self.theta
@@ -82,8 +118,10 @@ class ResultsTable:
 
 def has_leg_lengths(model) -> bool:
     """Leg length = home length + theta holds for UPS legs (prismatic actuator between the two
-    spherical/universal centres), i.e. when every limb is a UPS limb."""
-    return model is not None and all(model.limb_is_ups) and all(k == "prismatic" for k in model.actuated_types)
+    spherical/universal centres), i.e. when every limb is a UPS limb with its one actuator."""
+    return (model is not None and all(model.limb_is_ups) and model.n_actuators == model.n_limbs
+            and [l for l, _ in model.actuators] == list(range(model.n_limbs))
+            and all(k == "prismatic" for k in model.actuated_types))
 
 
 def read_results(path: str, model=None) -> ResultsTable:
@@ -91,7 +129,7 @@ def read_results(path: str, model=None) -> ResultsTable:
     try:
         with open(path, encoding="utf-8") as f:
             header = f.readline().strip()
-            data = np.loadtxt(f, delimiter=",", ndmin=2)
+            data = np.loadtxt(f, delimiter=",", ndmin=2, comments="#")
     except OSError as e:
         raise ValueError(f"{path}: cannot read the results file ({e.strerror})") from None
     except ValueError as e:
@@ -107,10 +145,22 @@ def read_results(path: str, model=None) -> ResultsTable:
     return ResultsTable({n: data[:, k] for k, n in enumerate(names)}, model, path)
 
 
-def platform_poses(model, task) -> np.ndarray:
-    """(N, 4, 4) platform poses from task coordinates (N, 6): position = home + (x, y, z),
-    R = R_home Rx(a) Ry(b) Rz(c)."""
+def full_task(model, task) -> np.ndarray:
+    """(N, 6) x, y, z, a, b, c from the model's task coordinates (N, delta); the others 0 (home)."""
     task = np.atleast_2d(np.asarray(task, float))
+    if task.shape[1] == 6 and model.task_dof != 6:
+        return task
+    if task.shape[1] != model.task_dof:
+        raise ValueError(f"task: expected {model.task_dof} columns ({', '.join(model.task)}), got {task.shape[1]}")
+    out = np.zeros((len(task), 6))
+    out[:, [TASK_NAMES.index(n) for n in model.task]] = task
+    return out
+
+
+def platform_poses(model, task) -> np.ndarray:
+    """(N, 4, 4) platform poses from the task coordinates (N, delta) of the model (or all six
+    x, y, z, a, b, c): position = home + (x, y, z), R = R_home Rx(a) Ry(b) Rz(c)."""
+    task = full_task(model, task)
     home = model.platform_home
     out = np.tile(np.eye(4), (len(task), 1, 1))
     for n, x in enumerate(task):
@@ -119,14 +169,134 @@ def platform_poses(model, task) -> np.ndarray:
     return out
 
 
-def animation_geometry(model, task) -> dict:
-    """World coordinates for the 3D view: base anchors (L, 3), platform anchors (N, L, 3),
-    platform origin (N, 3) and platform axes (N, 3, 3) (rows: the frame's x, y, z axes)."""
+def limb_joint_values(model, task) -> np.ndarray:
+    """(N, L, 6) joint values of every limb at the task coordinates (N, delta), by the library's
+    limb inverse kinematics (warm-started along the rows, no limit or conditioning checks: the
+    rows come from a solved results file). Rows >= n_l of a shorter limb are zero."""
+    from seapkm.solve import Solver, SolverOptions
+
+    task = np.atleast_2d(np.asarray(task, float))
+    if task.shape[1] == 6 and model.task_dof != 6:
+        task = task[:, [TASK_NAMES.index(n) for n in model.task]]
+    x = np.zeros((len(task), 5, model.task_dof))
+    x[:, 0] = task
+    solver = Solver(model, SolverOptions(max_condition=1e300, check_joint_limits=False))
+    return np.asarray(solver.solve_task_batch(x)["q"])
+
+
+def _rotation(e, angle):
+    """Rotation matrices (N, 3, 3) about unit axis e by the angles (N,) (Rodrigues)."""
+    K = np.array([[0, -e[2], e[1]], [e[2], 0, -e[0]], [-e[1], e[0], 0]])
+    s, c = np.sin(angle)[:, None, None], np.cos(angle)[:, None, None]
+    return np.eye(3) + s * K + (1 - c) * (K @ K)
+
+
+def limb_chains(model, q, poses=None) -> list[dict]:
+    """The drawing of every limb: the world positions of its joint points along the motion.
+
+    q (N, L, 6) joint values (limb_joint_values), poses (N, 4, 4) the platform poses (for the
+    limb's platform point, ``attach``). Joint k's point (its ``point``, on the axis of a revolute)
+    moves with the joints before it: p_k(q) = exp(Y_1 q_1) ... exp(Y_{k-1} q_{k-1}) p_k (product of
+    exponentials, docs/conventions.md), so the segment after a prismatic joint stretches with it.
+    A prismatic joint without a point is drawn on the segment it stretches. Points that coincide
+    all along the motion (the axes of a universal or spherical joint) are drawn once.
+
+    Returns per limb ``{"points": (N, K, 3), "joints": [{"type", "actuator", "at", "frac"}]}``:
+    joint k drawn at points[at] + frac (points[at + 1] - points[at]); actuator = its index or -1.
+    """
+    q = np.asarray(q, float)
+    N = q.shape[0]
+    act_of = {(l, k): i for i, (l, k) in enumerate(model.actuators)}
+    out = []
+    for l, limb in enumerate(model.spec["limbs"]):
+        joints = limb["joints"]
+        R = np.tile(np.eye(3), (N, 1, 1))  # accumulated exp(Y_1 q_1) ... exp(Y_k q_k)
+        t = np.zeros((N, 3))
+        pts, owner = [], []  # raw points (N, 3) and the joint they belong to (-1: a base anchor)
+        for k, j in enumerate(joints):
+            e = np.asarray(j["axis"], float)
+            e = e / np.linalg.norm(e)
+            if "point" in j:
+                p = np.asarray(j["point"], float)
+                pts.append(np.einsum("nij,j->ni", R, p) + t)
+                owner.append(k)
+            elif k == 0:
+                # a first prismatic joint without a point: its fixed end at the next point's home position
+                nxt = next((np.asarray(jj["point"], float) for jj in joints[1:] if "point" in jj),
+                           np.asarray(limb.get("attach", [0, 0, 0]), float) @ model.platform_home[:3, :3].T
+                           + model.platform_home[:3, 3])
+                pts.append(np.tile(nxt, (N, 1)))
+                owner.append(-1)
+            qk = q[:, l, k]
+            if j["type"] == "revolute":
+                p = np.asarray(j["point"], float)
+                Rk = _rotation(e, qk)
+                tk = p[None] - np.einsum("nij,j->ni", Rk, p)
+            else:
+                Rk = np.tile(np.eye(3), (N, 1, 1))
+                tk = qk[:, None] * e[None]
+            t = np.einsum("nij,nj->ni", R, tk) + t
+            R = R @ Rk
+        # the platform point of the limb: attach (platform frame) or, after a last prismatic
+        # joint without a point, the platform origin
+        if "attach" in limb or "point" not in joints[-1]:
+            a = np.asarray(limb.get("attach", [0, 0, 0]), float)
+            if poses is None:
+                Tn = np.tile(np.eye(4), (N, 1, 1))
+                Tn[:, :3, :3], Tn[:, :3, 3] = R @ model.platform_home[:3, :3], R @ model.platform_home[:3, 3] + t
+            else:
+                Tn = poses
+            pts.append(np.einsum("nij,j->ni", Tn[:, :3, :3], a) + Tn[:, :3, 3])
+            owner.append(len(joints))
+        # merge points that coincide along the whole motion
+        keep, index_of = [], {}
+        for r, p in enumerate(pts):
+            if keep and np.max(np.linalg.norm(p - pts[keep[-1]], axis=1)) < 1e-9:
+                index_of[r] = len(keep) - 1
+            else:
+                keep.append(r)
+                index_of[r] = len(keep) - 1
+        points = np.stack([pts[r] for r in keep], axis=1)
+        drawn = []
+        for k, j in enumerate(joints):
+            rows = [r for r, o in enumerate(owner) if o == k]
+            if j["type"] == "revolute":
+                at, frac = index_of[rows[0]], 0.0
+            else:
+                # the segment the slide stretches: from the last point at or before the joint
+                before = [r for r, o in enumerate(owner) if o <= k and o >= -1]
+                at = index_of[before[-1]] if before else 0
+                frac = 0.4 if at + 1 < points.shape[1] else 0.0
+            drawn.append({"type": "R" if j["type"] == "revolute" else "P", "actuator": act_of.get((l, k), -1),
+                          "at": int(at), "frac": frac})
+        out.append({"points": points, "joints": drawn})
+    return out
+
+
+def animation_geometry(model, task, q=None) -> dict:
+    """World coordinates for the 3D view at the task coordinates (N, delta): ``chains`` (per limb
+    the points (N, K_l, 3) and joints of :func:`limb_chains`), ``base`` (L, 3) the first point of
+    each limb, ``platform`` (N, L, 3) the last point of each limb, ``origin`` (N, 3) and ``axes``
+    (N, 3, 3) of the platform frame (rows: the frame's x, y, z axes). q (N, L, 6): the joint
+    values when known (else by the limb inverse kinematics)."""
     T = platform_poses(model, task)
-    P = model.platform_points()
-    plat = np.einsum("nij,lj->nli", T[:, :3, :3], P) + T[:, None, :3, 3]
-    return {"base": model.base_points(), "platform": plat, "origin": T[:, :3, 3],
+    if q is None:
+        q = limb_joint_values(model, task)
+    chains = limb_chains(model, q, T)
+    return {"chains": chains, "base": np.array([c["points"][0, 0] for c in chains]),
+            "platform": np.stack([c["points"][:, -1] for c in chains], axis=1), "origin": T[:, :3, 3],
             "axes": np.transpose(T[:, :3, :3], (0, 2, 1))}
+
+
+def limb_colors(model) -> list[str]:
+    """Identity colour of each limb: the colour of its first actuator (so a one-actuator-per-limb
+    model has one colour per limb and actuator everywhere), grey for a passive limb."""
+    from seapkm.plots import actuator_color
+
+    first = {}
+    for i, (l, _) in enumerate(model.actuators):
+        first.setdefault(l, i)
+    return [actuator_color(first[l]) if l in first else PASSIVE_COLOR for l in range(model.n_limbs)]
 
 
 def _round(a, digits=5):
@@ -143,74 +313,125 @@ def _summary_rows(table):
     return [(label, value, unit) for label, value, unit in rows if math.isfinite(value)]
 
 
-def _report_data(table, model, trajectory_note=""):
-    t = table.t
-    N, L = len(t), table.n_actuators
-    from seapkm.plots import actuator_color, actuator_units
+_TASK_COLORS = {"x": "#4C72B0", "y": "#DD8452", "z": "#55A868", "a": "#4C72B0", "b": "#DD8452", "c": "#55A868"}
+ROTATION_NOTE = "a, b, c: rotations about the platform's x, y, z axes, R = R_home Rx(a) Ry(b) Rz(c)"
 
-    colors = [actuator_color(i) for i in range(L)]
-    units = actuator_units(table.actuated_types)
-    ps, pu = units["pos"]
-    vs, vu = units["vel"]
-    fu = units["force"][1]
+
+def _report_data(table, model, trajectory_note=""):
+    from seapkm.plots import UNITS, actuator_color, kind_groups
+
+    t = table.t
+    N, n_a = len(t), table.n_actuators
+    colors = [actuator_color(i) for i in range(n_a)]
+    lcolors = limb_colors(model)
+    types = table.actuated_types
+    kinds = [k if k in UNITS else None for k in types]
+    groups = kind_groups(types)
 
     # animation frames: at most ANIMATION_FPS per second of trajectory
     duration = float(t[-1] - t[0])
     n_frames = int(min(N, max(2, round(duration * ANIMATION_FPS) + 1)))
     fi = np.unique(np.round(np.linspace(0, N - 1, n_frames)).astype(int))
-    geo = animation_geometry(model, table.task[fi])
-    u = table.u[fi]
+    q = limb_joint_values(model, table.task)[fi]  # all rows: the warm start follows the motion
+    geo = animation_geometry(model, table.task[fi], q)
+    force_kinds = sorted({k for k in kinds}, key=lambda k: (k is None, str(k)))
+    ranges = {}
+    for k in force_kinds:
+        idx = [i for i in range(n_a) if kinds[i] == k]
+        ranges[str(k)] = [float(table.u[:, idx].min()), float(table.u[:, idx].max())]
     anim = {
-        "t": _round(t[fi], 6), "base": _round(geo["base"], 6), "platform": _round(geo["platform"], 6),
-        "origin": _round(geo["origin"], 6), "axes": _round(geo["axes"], 4), "force": _round(u, 4),
-        "force_unit": fu, "force_range": [float(table.u.min()), float(table.u.max())],
+        "t": _round(t[fi], 6),
+        "chains": [_round(c["points"], 6) for c in geo["chains"]],
+        "platform": _round(geo["platform"], 6), "origin": _round(geo["origin"], 6),
+        "axes": _round(geo["axes"], 4), "force": _round(table.u[fi], 4),
+        "force_kind": [str(k) for k in kinds],
+        "force_units": {str(k): UNITS[k]["force"] for k in force_kinds},
+        "force_ranges": ranges,
+        "view": "top" if model.is_planar else "3d",
     }
+    limbs = [{"name": model.limb_names[l], "color": lcolors[l], "joints": c["joints"]}
+             for l, c in enumerate(geo["chains"])]
 
     # time plots: every k-th sample plus the last one
     step = max(1, math.ceil(N / PLOT_POINTS))
     pi = np.unique(np.concatenate([np.arange(0, N, step), [N - 1]]))
 
-    def per_actuator(y, scale=1.0):
-        return [{"name": table.names[i], "color": colors[i], "y": _round(y[pi, i] * scale)} for i in range(L)]
+    def series(y, idx, scale=1.0):
+        return [{"name": table.names[i], "color": colors[i], "y": _round(y[pi, i] * scale)} for i in idx]
+
+    def per_kind(pid, title, values, unit_key, suffix=""):
+        out = []
+        for kind, idx in groups:
+            label = f" — {kind} joints" if len(groups) > 1 else ""
+            out.append({"id": pid if len(groups) == 1 else f"{pid}_{kind}", "title": title + label,
+                        "unit": UNITS[kind][unit_key] + suffix, "series": series(values, idx)})
+        return out
 
     plots = []
     if has_leg_lengths(model):
-        plots.append({"id": "length", "title": "Leg length", "unit": "mm",
-                      "series": per_actuator(table.leg_lengths(model), 1e3)})
-    plots += [
-        {"id": "theta", "title": "Actuated coordinate θ (from home)", "unit": pu,
-         "series": per_actuator(table.theta, ps)},
-        {"id": "dtheta", "title": "Rate dθ", "unit": vu, "series": per_actuator(table.dtheta, vs)},
-        {"id": "u", "title": "Actuator force u", "unit": fu, "series": per_actuator(table.u)},
-        {"id": "du", "title": "Force rate du", "unit": fu + "/s", "series": per_actuator(table.du)},
-        {"id": "d2u", "title": "Second derivative d2u", "unit": fu + "/s²", "series": per_actuator(table.d2u)},
-        {"id": "tau", "title": "Motor force τ (feed-forward)", "unit": fu, "series": per_actuator(table.tau)},
-        {"id": "deflection", "title": "Spring deflection q_m − θ", "unit": pu,
-         "series": per_actuator(table.deflection, ps)},
-        {"id": "condition", "title": "Condition numbers (log)", "unit": "–", "log": True,
-         "series": per_actuator(table.limb_condition)
-         + [{"name": "actuation", "color": "#222222", "dash": True, "y": _round(table.actuation_condition[pi])}]},
-        {"id": "task_pos", "title": "Platform translation", "unit": "mm",
-         "series": [{"name": n, "color": c, "y": _round(table.task[pi, j] * 1e3)}
-                    for j, (n, c) in enumerate(zip("xyz", ("#4C72B0", "#DD8452", "#55A868")))]},
-        {"id": "task_rot", "title": "Platform rotation", "unit": "deg",
-         "series": [{"name": n, "color": c, "y": _round(np.degrees(table.task[pi, 3 + j]))}
-                    for j, (n, c) in enumerate(zip("abc", ("#4C72B0", "#DD8452", "#55A868")))]},
-    ]
+        plots.append({"id": "length", "title": "Leg length (home length + θ)", "unit": "m",
+                      "series": series(table.leg_lengths(model), range(n_a))})
+    plots += per_kind("theta", "Actuated coordinate θ (from home)", table.theta, "pos")
+    plots += per_kind("dtheta", "Rate dθ", table.dtheta, "vel")
+    plots += per_kind("u", "Actuator force u", table.u, "force")
+    plots += per_kind("du", "Force rate du", table.du, "force", "/s")
+    plots += per_kind("d2u", "Second derivative d2u", table.d2u, "force", "/s²")
+    plots += per_kind("tau", "Motor force τ (feed-forward)", table.tau, "force")
+    plots += per_kind("deflection", "Spring deflection q_m − θ", table.deflection, "pos")
+    cond = []
+    for l in range(table.n_limbs):
+        # a limb with one actuator shares its name and colour; others get their own key
+        name = next((table.names[i] for i, (m, _) in enumerate(model.actuators) if m == l), None)
+        one = sum(1 for m, _ in model.actuators if m == l) == 1
+        cond.append({"name": name if one else f"{model.limb_names[l]} (limb)", "color": lcolors[l],
+                     "y": _round(table.limb_condition[pi, l])})
+    plots.append({"id": "condition", "title": "Condition numbers (log)", "unit": "–", "log": True,
+                  "series": cond + [{"name": "actuation", "color": "#222222", "dash": True,
+                                     "y": _round(table.actuation_condition[pi])}]})
+    trans = [j for j, n in enumerate(table.task_names) if n in "xyz"]
+    rot = [j for j, n in enumerate(table.task_names) if n in "abc"]
+    if trans:
+        plots.append({"id": "task_pos", "title": "Platform translation " + ", ".join(table.task_names[j] for j in trans),
+                      "unit": "m", "series": [{"name": table.task_names[j], "color": _TASK_COLORS[table.task_names[j]],
+                                                "y": _round(table.task[pi, j])} for j in trans]})
+    if rot:
+        plots.append({"id": "task_rot", "title": "Platform rotation " + ", ".join(table.task_names[j] for j in rot),
+                      "unit": "rad", "note": ROTATION_NOTE,
+                      "series": [{"name": table.task_names[j], "color": _TASK_COLORS[table.task_names[j]],
+                                  "y": _round(table.task[pi, j])} for j in rot]})
     rows = []
     for label, value, unit in _summary_rows(table):
-        if label.startswith("peak spring deflection"):
-            label, value, unit = "peak spring deflection |q_m − θ|", value * ps, pu
+        label = label.replace("|q_m - theta|", "|q_m\u00a0−\u00a0θ|")  # no break inside the formula
         unit = unit.replace("^2", "²").replace("us", "µs")
         rows.append((label, value, unit))
+    per_actuator = []
+    for i, (l, k) in enumerate(model.actuators):
+        kind = kinds[i]
+        U = UNITS[kind]
+        th = table.theta[:, i]
+        per_actuator.append({
+            "name": table.names[i], "color": colors[i],
+            "joint": f"{model.limb_names[l]} joint {k} ({kind or '?'})",
+            "cells": [[f"{float(th.min()):.4g} … {float(th.max()):.4g}", U["pos"]],
+                      [float(f"{np.abs(table.u[:, i]).max():.4g}"), U["force"]],
+                      [float(f"{np.abs(table.du[:, i]).max():.4g}"), U["force"] + "/s"],
+                      [float(f"{np.abs(table.d2u[:, i]).max():.4g}"), U["force"] + "/s²"],
+                      [float(f"{np.abs(table.tau[:, i]).max():.4g}"), U["force"]],
+                      [float(f"{np.abs(table.deflection[:, i]).max():.4g}"), U["pos"]]],
+        })
+    task_desc = ", ".join(f"{n} ({'m' if n in 'xyz' else 'rad'})" for n in table.task_names)
     return {
         "title": f"{table.model_name}",
         "meta": {"model": table.model_name, "samples": N, "duration": duration,
-                 "rate": (N - 1) / duration if duration > 0 else 0.0, "actuators": L,
+                 "rate": (N - 1) / duration if duration > 0 else 0.0, "actuators": n_a, "limbs": table.n_limbs,
+                 "task": table.task_names, "task_note": f"task coordinates {task_desc}"
+                 + (f"; {ROTATION_NOTE}" if rot else ""),
                  "generated": _dt.datetime.now().strftime("%Y-%m-%d %H:%M"), "note": trajectory_note},
-        "names": table.names, "colors": colors, "anim": anim,
+        "names": table.names, "colors": colors, "limbs": limbs, "anim": anim,
         "plot_t": _round(t[pi], 6), "plots": plots,
         "summary": [{"label": a, "value": float(f"{b:.5g}"), "unit": c} for a, b, c in rows],
+        "per_actuator": {"columns": ["θ range", "peak |u|", "peak |du|", "peak |d2u|", "peak |τ|", "peak |q_m − θ|"],
+                         "rows": per_actuator},
         "model_summary": model.summary(),
     }
 

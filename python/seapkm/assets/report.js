@@ -3,7 +3,7 @@
 (function () {
   "use strict";
   var D = JSON.parse(document.getElementById("report-data").textContent);
-  var A = D.anim, NF = A.t.length, L = D.names.length;
+  var A = D.anim, NF = A.t.length;
   var state = { frame: 0, time: A.t[0], playing: false, speed: 1, hidden: {} };
   var reduceMotion = window.matchMedia && window.matchMedia("(prefers-reduced-motion: reduce)").matches;
 
@@ -40,47 +40,70 @@
     return lo;
   }
 
-  // ---- force colour map (blue - yellow - red); symmetric about 0 when the force changes sign ----
+  var NA = D.names.length, NL = D.limbs.length;
+
+  // ---- force colour map (blue - yellow - red), one scale per actuator kind (N or N m);
+  // symmetric about 0 when the force changes sign --------------------------------------------
   var STOPS = [[44, 123, 182], [116, 189, 216], [255, 240, 160], [253, 154, 80], [215, 35, 35]];
-  var fr = A.force_range.slice();
-  if (fr[0] < 0 && fr[1] > 0) { var m = Math.max(-fr[0], fr[1]); fr = [-m, m]; }
-  if (fr[1] - fr[0] < 1e-12) { fr = [fr[0] - 1, fr[1] + 1]; }
-  function forceColor(f) {
+  var KINDS = Object.keys(A.force_ranges), FR = {};
+  KINDS.forEach(function (k) {
+    var fr = A.force_ranges[k].slice();
+    if (fr[0] < 0 && fr[1] > 0) { var m = Math.max(-fr[0], fr[1]); fr = [-m, m]; }
+    if (fr[1] - fr[0] < 1e-12) { fr = [fr[0] - 1, fr[1] + 1]; }
+    FR[k] = fr;
+  });
+  function forceColor(f, kind) {
+    var fr = FR[kind];
     var s = Math.min(1, Math.max(0, (f - fr[0]) / (fr[1] - fr[0]))) * (STOPS.length - 1);
     var i = Math.min(STOPS.length - 2, Math.floor(s)), k = s - i, a = STOPS[i], b = STOPS[i + 1];
     return "rgb(" + Math.round(a[0] + k * (b[0] - a[0])) + "," + Math.round(a[1] + k * (b[1] - a[1])) + "," +
       Math.round(a[2] + k * (b[2] - a[2])) + ")";
   }
+  function unitOf(i) { return A.force_units[A.force_kind[i]]; }
 
   // ---- header, tiles, tables -------------------------------------------------------------
   var M = D.meta, chips = document.getElementById("chips");
-  [[M.actuators, "actuators"], [fmt(M.duration, 4) + " s", "motion"], [M.samples, "samples"],
+  [[M.limbs, "limbs"], [M.actuators, "actuators"], ["[" + M.task.join(", ") + "]", "task"],
+   [fmt(M.duration, 4) + " s", "motion"], [M.samples, "samples"],
    [fmt(M.rate, 4) + " Hz", "rate"]].forEach(function (c) {
     var s = el("span", "chip"); s.appendChild(el("b", null, String(c[0]))); s.appendChild(document.createTextNode(" " + c[1]));
     chips.appendChild(s);
   });
   document.getElementById("generated").textContent = "generated " + M.generated;
-  var tiles = document.getElementById("tiles"), summary = document.getElementById("summary");
+  document.getElementById("task-note").textContent = M.task_note;
+  var tiles = document.getElementById("tiles");
   D.summary.forEach(function (r) {
     var t = el("div", "tile");
     t.appendChild(el("div", "label", r.label));
     var v = el("div", "value", fmt(r.value, 4)); v.appendChild(el("span", "unit", r.unit)); t.appendChild(v);
     tiles.appendChild(t);
-    var tr = el("tr");
-    tr.appendChild(el("td", null, r.label)); tr.appendChild(el("td", "v", fmt(r.value, 5)));
-    tr.appendChild(el("td", "unit", r.unit)); summary.appendChild(tr);
+  });
+  // per-actuator table: the peaks of each actuator (the tiles give the overall peaks)
+  var pa = document.getElementById("per-actuator"), head = el("tr");
+  ["actuator", "joint"].concat(D.per_actuator.columns).forEach(function (c) { head.appendChild(el("th", null, c)); });
+  pa.appendChild(head);
+  D.per_actuator.rows.forEach(function (r) {
+    var tr = el("tr"), name = el("td", "name"), sw = el("span", "swatch");
+    sw.style.background = r.color; name.appendChild(sw); name.appendChild(document.createTextNode(r.name));
+    tr.appendChild(name); tr.appendChild(el("td", "joint", r.joint));
+    r.cells.forEach(function (c) {
+      var td = el("td", "v", typeof c[0] === "number" ? fmt(c[0], 4) : c[0]);
+      td.appendChild(el("span", "unit", " " + c[1])); tr.appendChild(td);
+    });
+    pa.appendChild(tr);
   });
   document.getElementById("model-summary").textContent = D.model_summary;
 
-  // live force bars
-  var live = document.getElementById("live"), liveBars = [];
-  var fmax = Math.max(Math.abs(A.force_range[0]), Math.abs(A.force_range[1]), 1e-12);
-  var signed = A.force_range[0] < 0;
-  for (var i = 0; i < L; i++) {
+  // live force bars: identity colour per actuator, length |u| on the scale of its kind
+  var live = document.getElementById("live"), liveBars = [], FMAX = {};
+  KINDS.forEach(function (k) { FMAX[k] = Math.max(Math.abs(A.force_ranges[k][0]), Math.abs(A.force_ranges[k][1]), 1e-12); });
+  var signed = KINDS.some(function (k) { return A.force_ranges[k][0] < 0; });
+  for (var i = 0; i < NA; i++) {
     var row = el("div", "live-row"), sw = el("span", "swatch");
     sw.style.background = D.colors[i];
-    row.appendChild(sw); row.appendChild(el("span", null, D.names[i]));
+    row.appendChild(sw); row.appendChild(el("span", "live-name", D.names[i]));
     var bar = el("div", "bar"), fill = el("div");
+    fill.style.background = D.colors[i];
     bar.appendChild(fill);
     if (signed) { var z = el("div", "zero"); z.style.left = "50%"; bar.appendChild(z); }
     row.appendChild(bar);
@@ -89,126 +112,174 @@
     liveBars.push({ fill: fill, val: val });
   }
   function updateLive(f) {
-    for (var i = 0; i < L; i++) {
-      var u = A.force[f][i], b = liveBars[i], w = Math.abs(u) / fmax;
+    for (var i = 0; i < NA; i++) {
+      var u = A.force[f][i], b = liveBars[i], w = Math.abs(u) / FMAX[A.force_kind[i]];
       if (signed) {
         b.fill.style.left = (u >= 0 ? 50 : 50 - 50 * w) + "%"; b.fill.style.width = (50 * w) + "%";
       } else { b.fill.style.left = "0"; b.fill.style.width = (100 * w) + "%"; }
-      b.fill.style.background = forceColor(u);
-      b.val.textContent = u.toFixed(Math.abs(u) < 100 ? 1 : 0) + " " + A.force_unit;
+      b.val.textContent = u.toFixed(Math.abs(u) < 100 ? 1 : 0) + " " + unitOf(i);
     }
   }
 
   // ---- 3D scene --------------------------------------------------------------------------
+  // every limb is the chain of its joint points (A.chains[limb][frame][point]); the platform is
+  // the polygon of the limbs' last points; planar models are seen from above (the xy plane)
   var scene = document.getElementById("scene");
-  var base = A.base, P0 = A.platform[0];
+  var chains = A.chains, base = chains.map(function (c) { return c[0][0]; });
+  var lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+  chains.forEach(function (c) {
+    c.forEach(function (frame) {
+      frame.forEach(function (p) { for (var k = 0; k < 3; k++) { lo[k] = Math.min(lo[k], p[k]); hi[k] = Math.max(hi[k], p[k]); } });
+    });
+  });
+  var target = [(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2];
+  var radius = Math.max(Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) / 2, 1e-3);
+  function distinct(pts, tol) {  // indices of the points that are not within tol of an earlier one
+    var out = [];
+    pts.forEach(function (p, i) {
+      for (var j = 0; j < out.length; j++) { var q = pts[out[j]]; if (Math.hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]) < tol) return; }
+      out.push(i);
+    });
+    return out;
+  }
   function centroid(pts) {
     var c = [0, 0, 0];
     pts.forEach(function (p) { c[0] += p[0]; c[1] += p[1]; c[2] += p[2]; });
     return [c[0] / pts.length, c[1] / pts.length, c[2] / pts.length];
   }
-  var cb = centroid(base), cp = centroid(P0);
-  var target = [(cb[0] + cp[0]) / 2, (cb[1] + cp[1]) / 2, (cb[2] + cp[2]) / 2];
-  var radius = 0;
-  base.concat(P0).forEach(function (p) {
-    radius = Math.max(radius, Math.hypot(p[0] - target[0], p[1] - target[1], p[2] - target[2]));
-  });
-  radius = Math.max(radius, 1e-3);
-  // polygon order: by angle about the centroid (in the plane's own frame for the platform)
-  function angleOrder(pts, c) {
-    var idx = pts.map(function (_, i) { return i; });
-    return idx.sort(function (a, b) {
-      return Math.atan2(pts[a][1] - c[1], pts[a][0] - c[0]) - Math.atan2(pts[b][1] - c[1], pts[b][0] - c[0]);
-    });
+  // polygon order: by angle about the centroid, in the platform's own x-y axes (home frame)
+  function angleOrder(pts, idx, c, R) {
+    function ang(p) {
+      var d = [p[0] - c[0], p[1] - c[1], p[2] - c[2]];
+      return Math.atan2(d[0] * R[1][0] + d[1] * R[1][1] + d[2] * R[1][2], d[0] * R[0][0] + d[1] * R[0][1] + d[2] * R[0][2]);
+    }
+    return idx.slice().sort(function (a, b) { return ang(pts[a]) - ang(pts[b]); });
   }
-  var baseOrder = angleOrder(base, cb), platOrder = angleOrder(P0, cp);
-  var CAM0 = { az: -0.95, el: 0.42, dist: 3.4 * radius };
+  var tol = radius * 1e-3;
+  var baseIdx = distinct(base, tol), platIdx = distinct(A.platform[0], tol);
+  var W = [[1, 0, 0], [0, 1, 0], [0, 0, 1]];
+  var baseOrder = angleOrder(base, baseIdx, centroid(base), W);
+  var platOrder = angleOrder(A.platform[0], platIdx, centroid(A.platform[0]), A.axes[0]);
+  var TOP = A.view === "top";
+  // default view: planar models from above (x right, y up); a mechanism hanging from its base (a
+  // Delta) from nearly level, so the arms do not overlap the base; others from a raised corner
+  var hanging = centroid(base)[2] > centroid(A.platform[0])[2] + radius * 0.2;
+  function bestAzimuth(pref) {
+    // near the preferred corner view, the azimuth that keeps the base anchors furthest apart on screen
+    var best = pref, score = -1;
+    for (var d = -0.6; d <= 0.6 + 1e-9; d += 0.05) {
+      var az = pref + d, r = [-Math.sin(az), Math.cos(az)], xs = baseIdx.map(function (i) {
+        return (base[i][0] - target[0]) * r[0] + (base[i][1] - target[1]) * r[1];
+      }).sort(function (a, b) { return a - b; });
+      var sep = Infinity;
+      for (var k = 1; k < xs.length; k++) sep = Math.min(sep, xs[k] - xs[k - 1]);
+      if (xs.length < 2) sep = 0;
+      sep -= 0.02 * radius * Math.abs(d);  // ties: stay near the preferred view
+      if (sep > score + 1e-9) { score = sep; best = az; }
+    }
+    return best;
+  }
+  var CAM0 = TOP ? { az: -Math.PI / 2, el: Math.PI / 2, dist: 2.9 * radius }
+    : { az: bestAzimuth(-0.95), el: hanging ? 0.3 : 0.42, dist: 3.4 * radius };
   var cam = { az: CAM0.az, el: CAM0.el, dist: CAM0.dist };
+  var zFloor = lo[2];
 
   function camera(w, h) {
     var ce = Math.cos(cam.el), eye = [target[0] + cam.dist * ce * Math.cos(cam.az),
       target[1] + cam.dist * ce * Math.sin(cam.az), target[2] + cam.dist * Math.sin(cam.el)];
     var f = [target[0] - eye[0], target[1] - eye[1], target[2] - eye[2]], n = Math.hypot(f[0], f[1], f[2]);
     f = [f[0] / n, f[1] / n, f[2] / n];
-    var r = [f[1], -f[0], 0], rn = Math.hypot(r[0], r[1]) || 1;
-    r = [r[0] / rn, r[1] / rn, 0];
+    var r = [-Math.sin(cam.az), Math.cos(cam.az), 0];  // also defined when looking straight down
     var u = [r[1] * f[2] - r[2] * f[1], r[2] * f[0] - r[0] * f[2], r[0] * f[1] - r[1] * f[0]];
-    var focal = 1.25 * Math.min(w, h * 1.15) * (CAM0.dist / (3.4 * radius));
+    var focal = 1.25 * Math.min(w, h * 1.15);
     return function (p) {
       var d = [p[0] - eye[0], p[1] - eye[1], p[2] - eye[2]];
       var zc = Math.max(1e-6, d[0] * f[0] + d[1] * f[1] + d[2] * f[2]);
       var s = focal / zc;
       return [w / 2 + s * (d[0] * r[0] + d[1] * r[1] + d[2] * r[2]),
-              h * 0.53 - s * (d[0] * u[0] + d[1] * u[1] + d[2] * u[2]), zc, s];
+              h * 0.5 - s * (d[0] * u[0] + d[1] * u[1] + d[2] * u[2]), zc, s];
     };
   }
+  function lerp(a, b, k) { return [a[0] + k * (b[0] - a[0]), a[1] + k * (b[1] - a[1]), a[2] + k * (b[2] - a[2])]; }
 
   function drawScene() {
     var c = fixCanvas(scene), g = c.g, w = c.w, h = c.h, proj = camera(w, h), f = state.frame;
     var bg = g.createRadialGradient(w * 0.5, h * 0.35, 10, w * 0.5, h * 0.5, Math.max(w, h) * 0.75);
     bg.addColorStop(0, "#232d42"); bg.addColorStop(1, "#0e131d");
     g.fillStyle = bg; g.fillRect(0, 0, w, h);
-    var z0 = Math.min.apply(null, base.map(function (p) { return p[2]; }));
 
-    // floor grid
+    // floor grid (the plane of motion of a planar model, seen from above)
     var ext = radius * 1.8, step = niceStep(ext / 5);
     g.lineWidth = 1; g.strokeStyle = "rgba(160,180,215,0.13)";
     for (var k = -Math.ceil(ext / step); k <= Math.ceil(ext / step); k++) {
       var v = k * step;
-      line(g, proj([target[0] + v, target[1] - ext, z0]), proj([target[0] + v, target[1] + ext, z0]));
-      line(g, proj([target[0] - ext, target[1] + v, z0]), proj([target[0] + ext, target[1] + v, z0]));
+      line(g, proj([target[0] + v, target[1] - ext, zFloor]), proj([target[0] + v, target[1] + ext, zFloor]));
+      line(g, proj([target[0] - ext, target[1] + v, zFloor]), proj([target[0] + ext, target[1] + v, zFloor]));
     }
     // world axes at the origin
-    axesTriad(g, proj, [0, 0, z0], [[1, 0, 0], [0, 1, 0], [0, 0, 1]], radius * 0.35, 0.55);
+    axesTriad(g, proj, [0, 0, zFloor], W, radius * 0.3, 0.55);
 
-    // base plate
-    polygon(g, baseOrder.map(function (i) { return proj(base[i]); }), "rgba(120,135,165,0.45)", "rgba(190,205,230,0.7)");
+    // base: the polygon of the limbs' base anchors (a ground link for two)
+    var bp = baseOrder.map(function (i) { return proj(base[i]); });
+    if (bp.length >= 3) polygon(g, bp, "rgba(120,135,165,0.45)", "rgba(190,205,230,0.7)");
+    else if (bp.length === 2) { g.strokeStyle = "rgba(190,205,230,0.6)"; g.lineWidth = 6; g.lineCap = "round"; line(g, bp[0], bp[1]); }
 
     // trail of the platform origin, walked part brighter
     g.lineWidth = 1.5;
     g.strokeStyle = "rgba(124,196,255,0.22)"; path(g, A.origin.map(proj));
     g.strokeStyle = "rgba(124,196,255,0.85)"; path(g, A.origin.slice(0, f + 1).map(proj));
 
-    // legs, far ones first
-    var P = A.platform[f], legs = [];
-    for (var i = 0; i < L; i++) {
-      var a = proj(base[i]), b = proj(P[i]);
-      legs.push({ i: i, a: a, b: b, z: (a[2] + b[2]) / 2 });
+    // limbs, far ones first; the platform drawn where it falls in depth
+    var limbs = [];
+    for (var l = 0; l < NL; l++) {
+      var pts = chains[l][f].map(proj);
+      limbs.push({ l: l, pts: pts, z: pts.reduce(function (s, p) { return s + p[2]; }, 0) / pts.length });
     }
-    legs.sort(function (x, y) { return y.z - x.z; });
-    var platPts = platOrder.map(function (i) { return proj(P[i]); });
+    limbs.sort(function (x, y) { return y.z - x.z; });
+    var P = A.platform[f], platPts = platOrder.map(function (i) { return proj(P[i]); });
     var platZ = platPts.reduce(function (s, p) { return s + p[2]; }, 0) / platPts.length;
     var platformDrawn = false;
     function drawPlatform() {
-      polygon(g, platPts, "rgba(185,205,240,0.30)", "rgba(225,235,250,0.95)");
-      axesTriad(g, proj, A.origin[f], A.axes[f], radius * 0.3, 1.0);
+      if (platPts.length >= 3) polygon(g, platPts, "rgba(185,205,240,0.30)", "rgba(225,235,250,0.95)");
+      else if (platPts.length === 2) { g.strokeStyle = "rgba(225,235,250,0.95)"; g.lineWidth = 5; line(g, platPts[0], platPts[1]); }
+      axesTriad(g, proj, A.origin[f], A.axes[f], radius * 0.22, 1.0);
+      if (platPts.length < 3) dot(g, proj(A.origin[f]), 6, "rgba(235,242,252,0.95)");
       platformDrawn = true;
     }
-    legs.forEach(function (leg) {
-      if (!platformDrawn && leg.z < platZ - radius * 0.15) drawPlatform();
-      var width = Math.max(4, 0.012 * leg.a[3] * 1.0 + 3);
-      g.lineCap = "round";
-      g.strokeStyle = "rgba(5,8,14,0.85)"; g.lineWidth = width + 3; line(g, leg.a, leg.b);
-      g.strokeStyle = forceColor(A.force[f][leg.i]); g.lineWidth = width; line(g, leg.a, leg.b);
-      // actuator housing: the lower 40 % of the leg, darker and thicker
-      var m = [leg.a[0] + 0.4 * (leg.b[0] - leg.a[0]), leg.a[1] + 0.4 * (leg.b[1] - leg.a[1])];
-      g.strokeStyle = "rgba(25,30,42,0.9)"; g.lineWidth = width + 4; line(g, leg.a, m);
-      g.strokeStyle = D.colors[leg.i]; g.lineWidth = 2; line(g, leg.a, m);
+    var rings = [];
+    limbs.forEach(function (lb) {
+      if (!platformDrawn && lb.z < platZ - radius * 0.15) drawPlatform();
+      var spec = D.limbs[lb.l], pts = lb.pts, width = Math.max(4, Math.min(12, 0.012 * pts[0][3] + 3));
+      g.lineCap = "round"; g.lineJoin = "round";
+      g.strokeStyle = "rgba(5,8,14,0.85)"; g.lineWidth = width + 3; path(g, pts);
+      g.strokeStyle = spec.color; g.lineWidth = width; path(g, pts);
+      spec.joints.forEach(function (j) {
+        var a = chains[lb.l][f][j.at], b = chains[lb.l][f][Math.min(j.at + 1, pts.length - 1)];
+        if (j.type === "P" && j.at + 1 < pts.length) {
+          // a slide: its sleeve on the segment it stretches (the lower 40 %), darker and thicker
+          var m = proj(lerp(a, b, 0.4));
+          g.strokeStyle = "rgba(25,30,42,0.92)"; g.lineWidth = width + 5; line(g, pts[j.at], m);
+          g.strokeStyle = spec.color; g.lineWidth = 2; line(g, pts[j.at], m);
+        }
+        if (j.actuator >= 0) rings.push({ p: proj(lerp(a, b, j.frac)), i: j.actuator, l: lb.l });
+      });
+      for (var k = 0; k < pts.length; k++) dot(g, pts[k], k === 0 ? 5.5 : 4, spec.color);
     });
     if (!platformDrawn) drawPlatform();
-    // joints: actuator colour, the same as in the plots
-    for (i = 0; i < L; i++) {
-      dot(g, proj(base[i]), 5.5, D.colors[i]);
-      dot(g, proj(P[i]), 4.5, D.colors[i]);
-      var lp = proj(base[i]);
-      g.fillStyle = "rgba(230,238,250,0.9)"; g.font = "600 12px system-ui, sans-serif";
-      g.fillText(D.names[i], lp[0] + 8, lp[1] + 14);
-    }
-    colorBar(g, w, h);
+    // actuators: a ring in the force colour (colour bar at the right) around the actuated joint
+    rings.forEach(function (r) {
+      g.beginPath(); g.arc(r.p[0], r.p[1], 9, 0, 2 * Math.PI);
+      g.lineWidth = 6; g.strokeStyle = "rgba(5,8,14,0.9)"; g.stroke();
+      g.lineWidth = 3.6; g.strokeStyle = forceColor(A.force[f][r.i], A.force_kind[r.i]); g.stroke();
+    });
+    // limb names at the base anchors
+    g.fillStyle = "rgba(230,238,250,0.9)"; g.font = "600 12px system-ui, sans-serif";
+    for (l = 0; l < NL; l++) { var lp = proj(base[l]); g.fillText(D.limbs[l].name, lp[0] + 10, lp[1] + 16); }
+    KINDS.forEach(function (k, n) { colorBar(g, w, h, k, n); });
     g.fillStyle = "rgba(235,242,252,0.95)"; g.font = "600 15px system-ui, sans-serif";
     g.fillText("t = " + state.time.toFixed(2) + " s", 16, 26);
     g.fillStyle = "rgba(200,212,232,0.7)"; g.font = "12px system-ui, sans-serif";
-    g.fillText("legs coloured by actuator force u", 16, 45);
+    g.fillText("limbs in their colour · ring: actuator force u" + (TOP ? " · seen from above (xy plane)" : ""), 16, 45);
   }
   function niceStep(x) {
     var p = Math.pow(10, Math.floor(Math.log10(x))), r = x / p;
@@ -234,13 +305,14 @@
     var cols = ["rgba(255,95,95,", "rgba(95,220,120,", "rgba(100,160,255,"], po = proj(o);
     for (var k = 0; k < 3; k++) {
       var q = proj([o[0] + len * R[k][0], o[1] + len * R[k][1], o[2] + len * R[k][2]]);
+      if (Math.hypot(q[0] - po[0], q[1] - po[1]) < 1) continue;  // seen end-on
       g.strokeStyle = cols[k] + alpha + ")"; g.lineWidth = 2; g.lineCap = "round"; line(g, po, q);
     }
   }
-  function colorBar(g, w, h) {
-    var bw = 12, bh = Math.min(200, h * 0.45), x = w - 64, y = 20;
+  function colorBar(g, w, h, kind, n) {
+    var fr = FR[kind], bw = 12, bh = Math.min(200, h * 0.4), x = w - 64 - 78 * n, y = 20;
     var grad = g.createLinearGradient(0, y + bh, 0, y);
-    for (var k = 0; k <= 20; k++) grad.addColorStop(k / 20, forceColor(fr[0] + (fr[1] - fr[0]) * k / 20));
+    for (var k = 0; k <= 20; k++) grad.addColorStop(k / 20, forceColor(fr[0] + (fr[1] - fr[0]) * k / 20, kind));
     g.fillStyle = grad; g.fillRect(x, y, bw, bh);
     g.strokeStyle = "rgba(255,255,255,0.5)"; g.lineWidth = 1; g.strokeRect(x + 0.5, y + 0.5, bw - 1, bh - 1);
     g.fillStyle = "rgba(225,232,245,0.9)"; g.font = "11px system-ui, sans-serif";
@@ -248,7 +320,7 @@
       var v = fr[0] + (fr[1] - fr[0]) * k / 4, yy = y + bh - bh * k / 4;
       g.fillText(fmt(v, 3), x + bw + 5, yy + 4);
     }
-    g.fillText("u (" + A.force_unit + ")", x - 4, y + bh + 16);
+    g.fillText("u (" + A.force_units[kind] + ")", x - 4, y + bh + 16);
   }
 
   // orbit and zoom
@@ -257,7 +329,7 @@
   scene.addEventListener("pointermove", function (e) {
     if (!drag) return;
     cam.az = drag.az - (e.clientX - drag.x) * 0.008;
-    cam.el = Math.max(-0.2, Math.min(1.5, drag.el + (e.clientY - drag.y) * 0.006));
+    cam.el = Math.max(-0.2, Math.min(Math.PI / 2, drag.el + (e.clientY - drag.y) * 0.006));
     drawScene();
   });
   scene.addEventListener("pointerup", function () { drag = null; });
@@ -292,7 +364,9 @@
     });
     var c = el("canvas"), tip = el("div", "tip");
     c.setAttribute("data-plot", spec.id);
-    box.appendChild(h3); box.appendChild(c); box.appendChild(tip); plotsDiv.appendChild(box);
+    box.appendChild(h3);
+    if (spec.note) box.appendChild(el("div", "note", spec.note));
+    box.appendChild(c); box.appendChild(tip); plotsDiv.appendChild(box);
     var p = { spec: spec, canvas: c, tip: tip, cache: null, hover: null };
     plots.push(p);
     c.addEventListener("pointermove", function (e) {
