@@ -1,4 +1,4 @@
-"""`seapkm simulate` and `seapkm export-mjcf` (in-process through seapkm.cli.main). Runtime: about 4 s."""
+"""`seapkm simulate` and `seapkm export-mjcf` (in-process through seapkm.cli.main). Runtime: about 6 s."""
 
 import os
 
@@ -10,6 +10,17 @@ from seapkm.cli import main
 ROOT = os.path.join(os.path.dirname(__file__), "..", "..")
 MODEL = os.path.join(ROOT, "examples", "models", "recupera_torso.yaml")
 REHAB = os.path.join(ROOT, "examples", "trajectories", "torso_rehab.yaml")
+PLANAR = {
+    # model, trajectory, task coordinates, offset (one value per task coordinate), its pos / rot error
+    "planar_3rrr": ("planar_3rrr_circle", ["x", "y", "c"], ["0.002", "0", "0.01"], 2e-3, 1e-2),
+    "five_bar": ("five_bar_circle", ["x", "y"], ["0.001", "-0.001"], np.sqrt(2) * 1e-3, 0.0),
+}
+
+
+def _planar(name):
+    traj, task, offset, pos, rot = PLANAR[name]
+    return (os.path.join(ROOT, "examples", "models", f"{name}.yaml"),
+            os.path.join(ROOT, "examples", "trajectories", f"{traj}.yaml"), task, offset, pos, rot)
 
 
 def _read_csv(path):
@@ -36,6 +47,45 @@ def test_simulate_writes_tracking_csv_and_prints_the_maximum_errors(tmp_path, ca
     # the offset shows in the first row: 1 mm and 0.005 rad
     assert data[0, 1] == pytest.approx(1e-3, rel=1e-9)
     assert data[0, 2] == pytest.approx(5e-3, rel=1e-6)
+
+
+@pytest.mark.parametrize("name", list(PLANAR))
+@pytest.mark.parametrize("controller", ["sea-feedforward", "flatness"])
+def test_simulate_runs_models_of_fewer_task_coordinates(tmp_path, capsys, name, controller):
+    """The 3-RRR (x, y, c; 3 actuators) and the five-bar (x, y; 2 actuators): --offset takes one value
+    per task coordinate, tracking.csv has the model's task columns and one column per actuator."""
+    model, traj, task, offset, pos, rot = _planar(name)
+    out = tmp_path / "sim"
+    code = main(["simulate", model, traj, "--controller", controller, "--duration", "0.2", "--rate", "100",
+                 "--offset", *offset, "--out", str(out)])
+    assert code == 0
+    header, data = _read_csv(out / "tracking.csv")
+    n = len(task)
+    assert header[:3 + n] == ["t", "pos_err", "rot_err", *task]
+    assert [f"d{c}" for c in task] == header[3 + n:3 + 2 * n]
+    for name_ in (f"qm_{n}", f"dqm_{n}", f"tau_{n}", f"u_{n}", "r_x", "quat_w", "omega_z", "v_y"):
+        assert name_ in header
+    assert f"qm_{n + 1}" not in header and "a" not in header
+    assert data.shape == (21, len(header))
+    # the offset shows in the first row
+    assert data[0, 1] == pytest.approx(pos, rel=1e-9)
+    assert data[0, 2] == pytest.approx(rot, rel=1e-9, abs=1e-15)
+    assert data[0, 3:3 + n] - data[0, header.index(f"{task[0]}_ref"):][:n] == pytest.approx(
+        [float(v) for v in offset], abs=1e-15)
+    printed = capsys.readouterr().out
+    line = next(l for l in printed.splitlines() if "max position error" in l)
+    assert float(line.split()[3]) == pytest.approx(data[:, 1].max(), rel=1e-4)
+    if controller == "flatness":
+        # poles at -30 rad/s: by 0.2 s the error is below half the offset (measured 40 %)
+        assert data[-1, 1] < 0.5 * data[0, 1]
+
+
+def test_simulate_wants_one_offset_per_task_coordinate(tmp_path, capsys):
+    model, traj, _, _, _, _ = _planar("planar_3rrr")
+    code = main(["simulate", model, traj, "--offset", "0.001", "0", "0", "0", "0", "0", "--out", str(tmp_path / "x")])
+    assert code == 2
+    err = capsys.readouterr().err
+    assert "--offset" in err and "3" in err
 
 
 @pytest.mark.parametrize("argv, message", [
