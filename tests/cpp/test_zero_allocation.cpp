@@ -26,6 +26,7 @@ inline std::atomic<long> eigen_assert_failures{0};
 #include <new>
 #include <thread>
 
+#include "general_models.hpp"
 #include "test_helpers.hpp"
 
 // ------------------------------------------------------------------------------------------------
@@ -247,10 +248,17 @@ struct PkmRun {
     x.reserve(ticks);
     for (int i = 0; i < ticks; ++i) x.push_back(traj(dt * i));
   }
+  // a trajectory of a general model's task coordinates
+  PkmRun(const GeneralModel& g, std::uint64_t seed, int ticks, double dt = 1e-3) {
+    Rng rng(seed);
+    const GeneralTrajectory traj(g, rng);
+    x.reserve(ticks);
+    for (int i = 0; i < ticks; ++i) x.push_back(traj(dt * i));
+  }
 };
 
 struct PkmOutputs {
-  std::vector<Vector6> u, du, d2u, tau, qm, dqm, d2qm;
+  std::vector<ActuatorVector> u, du, d2u, tau, qm, dqm, d2qm;
   std::vector<int> status;
   long news = -1, mallocs = -1;
   explicit PkmOutputs(size_t n) : u(n), du(n), d2u(n), tau(n), qm(n), dqm(n), d2qm(n), status(n, -1) {}
@@ -312,10 +320,11 @@ TEST(ZeroAllocation, FailingSamplesDoNotAllocate) {
   EXPECT_EQ(s2, PkmStatus::non_finite_input);
 }
 
-bool bitwise_equal(const std::vector<Vector6>& a, const std::vector<Vector6>& b) {
+bool bitwise_equal(const std::vector<ActuatorVector>& a, const std::vector<ActuatorVector>& b) {
   if (a.size() != b.size()) return false;
   for (size_t i = 0; i < a.size(); ++i)
-    if (std::memcmp(a[i].data(), b[i].data(), sizeof(double) * 6) != 0) return false;
+    if (a[i].size() != b[i].size() || std::memcmp(a[i].data(), b[i].data(), sizeof(double) * a[i].size()) != 0)
+      return false;
   return true;
 }
 
@@ -366,6 +375,52 @@ TEST(ZeroAllocation, ThreadsSharingOneModelMatchSingleThreadedRun) {
   EXPECT_EQ(outB.news + outB.mallocs, 0);
   // the two trajectories differ, so equality is not trivial
   EXPECT_FALSE(bitwise_equal(outA.u, outB.u));
+}
+
+// The planar 3-RRR, the five-bar, the Delta and the redundant 4-RRR: every sample (task and pose
+// routes, and a failing sample) without a heap allocation, and two threads sharing one model give
+// the single-threaded results bit for bit.
+TEST(ZeroAllocation, GeneralModelsDoNotAllocateAndThreadsMatch) {
+  for (const GeneralModel& g : general_models()) {
+    const PkmModel model = g.model();
+    const PkmRun runA(g, 700, 2000), runB(g, 701, 2000);
+    PkmOutputs refA(runA.x.size()), refB(runB.x.size());
+    {
+      PkmData dA(model), dB(model);
+      run_ticks(model, dA, runA, refA);
+      run_ticks(model, dB, runB, refB);
+      AllocationProbe probe;
+      const PkmStatus s2 = solve_pose_sample(model, dA, dA.C_p, dA.V_p, dA.dV_p, dA.d2V_p, dA.d3V_p);
+      Pose off = dA.C_p;
+      off.r += Vector3(0.0, 0.0, 1e-3);
+      off.R = off.R * Eigen::AngleAxisd(0.01, Vector3::UnitX()).toRotationMatrix();
+      const PkmStatus s3 = solve_pose_sample(model, dA, off, dA.V_p, dA.dV_p, dA.d2V_p, dA.d3V_p);
+      probe.stop();
+      EXPECT_NO_ALLOCATION(probe, g.name << ": pose route");
+      EXPECT_EQ(s2, PkmStatus::ok) << g.name;
+      EXPECT_NE(s3, PkmStatus::ok) << g.name;
+    }
+    EXPECT_EQ(refA.news + refA.mallocs, 0) << g.name;
+    for (int s : refA.status) ASSERT_EQ(s, static_cast<int>(PkmStatus::ok)) << g.name;
+    for (int s : refB.status) ASSERT_EQ(s, static_cast<int>(PkmStatus::ok)) << g.name;
+    PkmOutputs outA(runA.x.size()), outB(runB.x.size());
+    PkmData dA(model), dB(model);
+    std::atomic<int> ready{0};
+    auto worker = [&](PkmData& d, const PkmRun& run, PkmOutputs& out) {
+      ready.fetch_add(1);
+      while (ready.load() < 2) {
+      }
+      run_ticks(model, d, run, out);
+    };
+    std::thread tA(worker, std::ref(dA), std::cref(runA), std::ref(outA));
+    std::thread tB(worker, std::ref(dB), std::cref(runB), std::ref(outB));
+    tA.join();
+    tB.join();
+    expect_bitwise_equal(outA, refA, g.name.c_str());
+    expect_bitwise_equal(outB, refB, g.name.c_str());
+    EXPECT_EQ(outA.news + outA.mallocs + outB.news + outB.mallocs, 0) << g.name;
+    EXPECT_FALSE(bitwise_equal(outA.u, outB.u)) << g.name;
+  }
 }
 
 }  // namespace
