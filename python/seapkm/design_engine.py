@@ -278,8 +278,19 @@ def _client(scheduler, workers):
             raise DesignError(f"--scheduler {scheduler}: cannot connect ({type(e).__name__}: "
                               f"{str(e).splitlines()[0] if str(e) else 'no answer'})") from None
     n = workers or os.cpu_count() or 1
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                           silence_logs=logging.ERROR)
+    # the worker processes ignore Ctrl-C (a terminal sends SIGINT to the whole process group):
+    # the client stops them when it is interrupted, without a traceback from every worker
+    import signal
+    import threading
+
+    main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+    try:
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address="127.0.0.1:0",
+                               silence_logs=logging.ERROR)
+    finally:
+        if main:
+            signal.signal(signal.SIGINT, previous)
     return Client(cluster), cluster
 
 

@@ -324,3 +324,74 @@ def test_redundant_planar_mechanism_with_four_actuators(folder, cluster):
     assert "peak_tau_4" in data and "peak_tau_5" not in data and len(data["task"]) == 6
     assert set(data["stiffness_4"]) == {50.0, 500.0, 5000.0}
     assert run.table.closed_loop and run.table.closed_loop[0]["error"] == ""
+
+
+def _descendants(pid):
+    """Process ids of every descendant of pid (from /proc)."""
+    children = {}
+    for d in os.listdir("/proc"):
+        if d.isdigit():
+            try:
+                with open(f"/proc/{d}/stat") as f:
+                    ppid = int(f.read().rsplit(")", 1)[1].split()[1])
+            except (OSError, IndexError, ValueError):
+                continue
+            children.setdefault(ppid, []).append(int(d))
+    out, todo = [], [pid]
+    while todo:
+        p = todo.pop()
+        for c in children.get(p, []):
+            out.append(c)
+            todo.append(c)
+    return out
+
+
+def _alive(pid):
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def test_ctrl_c_stops_cleanly_and_a_rerun_completes(folder):
+    """Ctrl-C (SIGINT to the process group, as a terminal sends it) mid-study: exit code 130, one
+    line, no process left behind; the rerun computes exactly the missing tasks."""
+    long_dir = folder / "long_motions"
+    long_dir.mkdir()
+    for k in range(8):
+        (long_dir / f"l{k}.yaml").write_text(yaml.safe_dump(_motion(k, duration=30.0, rate=1000)))
+    study = _study(str(folder), motions_dir="long_motions")
+    out = str(folder / "interrupted")
+    proc = subprocess.Popen([sys.executable, "-m", "seapkm.cli", "design", study, "--out", out, "--workers", "2",
+                             "--no-report"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    try:
+        parts = results_folder(out)
+        deadline = time.monotonic() + 90
+        while not (os.path.isdir(parts) and any(n.endswith(".parquet") for n in os.listdir(parts))):
+            assert time.monotonic() < deadline and proc.poll() is None, proc.communicate()
+            time.sleep(0.01)
+        family = _descendants(proc.pid)
+        os.killpg(proc.pid, signal.SIGINT)
+        done_at_signal = len([n for n in os.listdir(parts) if n.endswith(".parquet")])
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    assert done_at_signal < 8, "the study finished before the interruption"
+    assert proc.returncode == 130, err
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert lines and lines[-1] == "seapkm design: interrupted", err
+    assert "Traceback" not in err, err
+    deadline = time.monotonic() + 15
+    while any(_alive(p) for p in family) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not any(_alive(p) for p in family), "worker processes left behind"
+    written = len(_raw_keys(out)) // 45
+    assert written < 8
+    run = design(study, out, workers=2, progress=False, report=False)
+    assert run.stats.tasks_run == 8 - written
+    keys = _raw_keys(out)
+    assert len(keys) == len(set(keys)) == 8 * 45
