@@ -279,3 +279,85 @@ def test_installed_command_reports_bad_input_without_traceback(tmp_path):
     assert "Traceback" not in p.stderr and len(p.stderr.strip().splitlines()) == 1, p.stderr
     p = subprocess.run([exe, "--help"], capture_output=True, text=True, timeout=60)
     assert p.returncode == 0 and "examples:" in p.stdout
+
+
+# ----------------------------------------------------------------------------------------------
+# every example model through check, solve, report and export-mjcf (issue 9)
+
+from test_report import EXAMPLE_IDS, EXAMPLES, example_paths, mixed_planar_spec, short_trajectory  # noqa: E402
+
+
+@pytest.mark.parametrize("name,traj", EXAMPLES, ids=EXAMPLE_IDS)
+def test_every_example_checks_solves_reports_and_exports(tmp_path, capsys, name, traj):
+    model_path, traj_path = example_paths(name, traj)
+    traj_path = short_trajectory(traj_path, tmp_path)
+    model = seapkm.load_model(model_path)
+
+    code, out, err = _run(capsys, "check", model_path, traj_path)
+    assert code == EXIT_OK, err
+    assert model.summary() in out and "trajectory OK" in out
+    for label in model.actuator_names:
+        assert re.search(rf"^  {re.escape(label)}\s*: actuated coordinate in \[.*\] (m|rad), limit margin", out, re.M), label
+
+    out_dir = tmp_path / "out"
+    code, out, err = _run(capsys, "solve", model_path, traj_path, "--out", out_dir)
+    assert code == EXIT_OK, err
+    header = (out_dir / "results.csv").read_text().splitlines()[0].split(",")
+    groups = [f"{k}_{i}" for i in range(1, model.n_actuators + 1)
+              for k in ("theta", "dtheta", "d2theta", "u", "du", "d2u", "qm", "dqm", "d2qm", "tau")]
+    assert header == ["t", *model.task, *groups, *[f"cond_J_{l}" for l in range(1, model.n_limbs + 1)], "cond_A"]
+    unit = "N" if set(model.actuated_types) == {"prismatic"} else "N m"
+    assert re.search(rf"peak \|u\|\s+\S+ {unit}$", out, re.M), out
+    # the folder carries the model: `seapkm report DIR` needs nothing else
+    assert seapkm.load_model(str(out_dir / "model.yaml")).summary() == model.summary()
+
+    code, out, err = _run(capsys, "report", out_dir)
+    assert code == EXIT_OK, err
+    for f in PLOT_FILES + ("report.html",):
+        assert (out_dir / f).stat().st_size > 10_000, f
+    assert f'"view":"{"top" if model.is_planar else "3d"}"' in (out_dir / "report.html").read_text()
+
+    import xml.etree.ElementTree as ET
+
+    for sea in ([], ["--sea"]):
+        xml = tmp_path / f"model{'_sea' if sea else ''}.xml"
+        code, out, err = _run(capsys, "export-mjcf", model_path, *sea, "--out", xml)
+        assert code == EXIT_OK, err
+        root = ET.parse(xml).getroot()
+        assert root.tag == "mujoco" and root.find("worldbody") is not None
+        assert len(root.findall("./actuator/*")) == model.n_actuators, xml  # a motor per actuated joint
+
+
+def test_check_and_solve_name_each_actuator_of_a_mixed_model(tmp_path, capsys):
+    # two prismatic actuators on one limb, a revolute one on another, a passive limb: one line per
+    # actuator in its unit, the limbs without exactly one actuator on their own line, peaks per kind
+    model_path = _write(tmp_path / "mixed.yaml", mixed_planar_spec())
+    traj = short_trajectory(example_paths("planar_3rrr", "planar_3rrr_circle")[1], tmp_path)
+    code, out, err = _run(capsys, "check", model_path, traj)
+    assert code == EXIT_OK, err
+    assert re.search(r"^  slider\.j0\s*: actuated coordinate in \[.*\] m, limit margin [0-9.e-]+ m$", out, re.M), out
+    assert re.search(r"^  limb2\s*: actuated coordinate in \[.*\] rad, limit margin [0-9.e-]+ rad, worst condition", out,
+                     re.M), out
+    assert re.search(r"^  slider\s*: 2 actuators, worst condition number", out, re.M)
+    assert re.search(r"^  limb3\s*: passive limb, worst condition number", out, re.M)
+    code, out, err = _run(capsys, "solve", model_path, traj, "--out", tmp_path / "out")
+    assert code == EXIT_OK, err
+    assert re.search(r"peak \|u\| \(prismatic actuators\)\s+\S+ N$", out, re.M)
+    assert re.search(r"peak \|u\| \(revolute actuators\)\s+\S+ N m$", out, re.M)
+    assert re.search(r"peak spring deflection \|q_m - theta\| \(revolute actuators\)\s+\S+ rad$", out, re.M)
+    assert _run(capsys, "report", tmp_path / "out")[0] == EXIT_OK
+
+
+def test_solve_into_a_closed_pipe_exits_quietly(tmp_path):
+    # `seapkm solve ... | head -1`: the reader is gone before the summary is printed
+    exe = os.path.join(os.path.dirname(sys.executable), "seapkm")
+    if not os.path.exists(exe):
+        pytest.skip(f"no seapkm command next to {sys.executable}")
+    traj = _write(tmp_path / "t.yaml", SHORT_TRAJ)
+    p = subprocess.Popen([exe, "solve", TORSO_MODEL, traj, "--out", str(tmp_path / "out")], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE)
+    p.stdout.close()
+    err = p.stderr.read().decode()
+    assert p.wait(timeout=60) == 141, err
+    assert err == ""
+    assert (tmp_path / "out" / "results.csv").is_file()

@@ -1,5 +1,7 @@
 """The report: results.csv read back, the animation geometry, the PNG plots and report.html's
-self-containment (the browser test is test_report_browser.py). Runtime about 6 s (the plots)."""
+self-containment (the browser test is test_report_browser.py), for the torso and for every example
+model (any PKM: the limbs drawn as chains of joint points must close at the platform). Runtime
+about 12 s (the plots)."""
 
 from __future__ import annotations
 
@@ -134,3 +136,144 @@ def test_read_results_names_a_missing_column(tmp_path, solved):
     path.write_text("\n".join(bad) + "\n")
     with pytest.raises(ValueError, match="tau_3"):
         read_results(str(path), model)
+
+
+# ----------------------------------------------------------------------------------------------
+# every example model (issue 9): the report's geometry, plots and data for any PKM
+
+EXAMPLES = [("planar_3rrr", "planar_3rrr_circle"), ("five_bar", "five_bar_circle"), ("delta_3ruu", "delta_pick"),
+            ("planar_4rrr_redundant", "planar_4rrr_circle"), ("recupera_torso", "torso_sinusoid")]
+EXAMPLE_IDS = [m for m, _ in EXAMPLES]
+
+
+def example_paths(name, traj):
+    from pkm_references import ROOT
+
+    return (os.path.join(ROOT, "examples", "models", f"{name}.yaml"),
+            os.path.join(ROOT, "examples", "trajectories", f"{traj}.yaml"))
+
+
+def short_trajectory(traj_path, folder, rate=200, duration=1.5):
+    """The example trajectory at a lower rate (and a sinusoid cut to `duration`): the same motion
+    for the tests at a fraction of the samples. Returns the written file's path."""
+    import yaml
+
+    with open(traj_path) as f:
+        d = yaml.safe_load(f)
+    d["rate"] = min(d.get("rate", rate), rate)
+    if d["kind"] == "sinusoid":
+        d["duration"] = min(d["duration"], duration)
+    path = os.path.join(str(folder), os.path.basename(traj_path))
+    with open(path, "w") as f:
+        yaml.safe_dump(d, f, sort_keys=False)
+    return path
+
+
+def mixed_planar_spec():
+    """A planar [x, y, c] model with what no example has: a limb of two actuated prismatic joints
+    (the first without a point) and a revolute, a revolute-actuated RRR limb and a passive RRR
+    limb (the 3-RRR's limbs 2 and 3): mixed actuator kinds, several actuators on one limb, a
+    passive limb."""
+    import yaml
+    from pkm_references import ROOT
+
+    with open(os.path.join(ROOT, "examples", "models", "planar_3rrr.yaml")) as f:
+        spec = yaml.safe_load(f)
+    inertia = [[1e-4, 0, 0], [0, 1e-4, 0], [0, 0, 1e-4]]
+    slider = {"name": "slider", "attach": [0.0, 0.0, 0.0], "joints": [
+        {"type": "prismatic", "axis": [1, 0, 0], "actuated": True, "limits": [-0.2, 0.2]},
+        {"type": "prismatic", "axis": [0, 1, 0], "actuated": True, "limits": [-0.2, 0.2], "point": [0.0, -0.2, 0.0]},
+        {"type": "revolute", "axis": [0, 0, 1], "point": [0.0, 0.0, 0.0]}],
+        "bodies": [{"mass": 0.3, "com": [0, -0.2, 0], "inertia": inertia},
+                   {"mass": 0.1, "com": [0, -0.1, 0], "inertia": inertia}, {"mass": 0}]}
+    spec["limbs"] = [slider, spec["limbs"][1], spec["limbs"][2]]
+    for j in spec["limbs"][2]["joints"]:
+        j.pop("actuated", None)
+    spec["name"] = "mixed-planar"
+    spec["actuators"] = {"stiffness": [5000, 5000, 200], "motor_inertia": [2, 2, 0.02], "motor_damping": [1, 1, 0.05]}
+    return spec
+
+
+@pytest.fixture(scope="module", params=EXAMPLES + [("mixed", None)], ids=EXAMPLE_IDS + ["mixed"])
+def any_model(request, tmp_path_factory):
+    """(model, results, table) of every example (and the mixed model) along a shortened motion."""
+    folder = tmp_path_factory.mktemp(request.param[0])
+    if request.param[0] == "mixed":
+        model = seapkm.model_from_dict(mixed_planar_spec())
+        traj = seapkm.load_trajectory(short_trajectory(example_paths("planar_3rrr", "planar_3rrr_circle")[1], folder))
+    else:
+        mpath, tpath = example_paths(*request.param)
+        model = seapkm.load_model(mpath)
+        traj = seapkm.load_trajectory(short_trajectory(tpath, folder))
+    results = seapkm.solve(model, traj)
+    results.to_csv(str(folder / "results.csv"))
+    return model, results, read_results(str(folder / "results.csv"), model), folder
+
+
+def test_any_model_reads_back_with_its_task_coordinates_and_actuators(any_model):
+    model, r, table, _ = any_model
+    assert table.task_names == model.task and table.task.shape == (len(r.t), model.task_dof)
+    assert np.array_equal(table.task, r.x[:, 0, :])
+    assert table.n_actuators == model.n_actuators and table.n_limbs == model.n_limbs
+    assert np.array_equal(table.u, r.u) and np.array_equal(table.limb_condition, r.limb_condition)
+    assert table.names == model.actuator_names and table.actuated_types == model.actuated_types
+
+
+def test_drawn_limbs_close_at_the_platform_and_stand_on_the_base(any_model):
+    # the chain of joint points is rebuilt from the task coordinates of the file (limb IK and the
+    # product of exponentials): its last point is the limb's platform point carried by the
+    # platform pose of the solver (1e-9 m: Newton tolerance 1e-12), its first point does not move
+    model, r, table, _ = any_model
+    idx = np.arange(0, len(r.t), 7)
+    geo = animation_geometry(model, table.task[idx])
+    T = r.platform_pose[idx]
+    for l, chain in enumerate(geo["chains"]):
+        limb = model.spec["limbs"][l]
+        end = np.asarray(limb.get("attach", model.platform_points()[l]), float)
+        want = np.einsum("nij,j->ni", T[:, :3, :3], end) + T[:, :3, 3]
+        assert np.abs(chain["points"][:, -1] - want).max() < 1e-9, l
+        assert np.abs(chain["points"][:, 0] - chain["points"][0, 0]).max() == 0.0, l
+        # one drawn joint per model joint, the actuated ones naming their actuator
+        acts = [j["actuator"] for j in chain["joints"] if j["actuator"] >= 0]
+        assert acts == [i for i, (m, _) in enumerate(model.actuators) if m == l]
+        assert len(chain["joints"]) == model.limb_joint_counts[l]
+
+
+def test_drawn_joint_points_follow_the_solver_joint_values(any_model):
+    # the report's own inverse kinematics gives the solver's joint values (same IK, no derivatives)
+    from seapkm.report import limb_joint_values
+
+    model, r, table, _ = any_model
+    q = limb_joint_values(model, table.task)
+    assert np.abs(q - r.q).max() < 1e-9
+
+
+def test_any_model_writes_non_blank_plots_and_a_report(any_model):
+    import matplotlib.image as mpimg
+
+    model, r, table, folder = any_model
+    # the PNGs of every example are written by test_cli's end-to-end test; here those of the model
+    # with both actuator kinds (one axis per kind) and a passive limb
+    png = model.name == "mixed-planar"
+    paths = write_report(str(folder), table, model, png=png)
+    for name in PLOT_FILES if png else ():
+        img = mpimg.imread(os.path.join(str(folder), name))
+        assert img[..., :3].std() > 0.05, name
+        if name in ("ik.png", "forces.png"):
+            assert img.shape[0] > 900, name  # two axes groups: prismatic and revolute
+    html = open(paths[-1], encoding="utf-8").read()
+    data = json.loads(re.search(r'<script id="report-data" type="application/json">(.*?)</script>', html, re.S).group(1))
+    anim = data["anim"]
+    assert len(anim["chains"]) == model.n_limbs == len(data["limbs"])
+    assert len(anim["force"][0]) == model.n_actuators == len(data["names"])
+    assert anim["view"] == ("top" if model.is_planar else "3d")
+    assert data["meta"]["task"] == model.task
+    # units per actuator kind, SI
+    units = {"prismatic": "N", "revolute": "N m"}
+    for i, kind in enumerate(model.actuated_types):
+        assert anim["force_units"][anim["force_kind"][i]] == units[kind]
+    u_plots = [p for p in data["plots"] if p["id"] in ("u", "u_prismatic", "u_revolute")]
+    assert sorted(p["unit"] for p in u_plots) == sorted({units[k] for k in model.actuated_types})
+    # the task plots show the model's coordinates only
+    shown = [s["name"] for p in data["plots"] if p["id"].startswith("task_") for s in p["series"]]
+    assert shown == model.task
