@@ -73,11 +73,15 @@ def pareto_mask(F: np.ndarray) -> np.ndarray:
             else:
                 keep[i] = False
     else:
-        for lo in range(0, n, 512):
-            block = Fs[lo:lo + 512]
-            le = np.all(Fs[None, :, :] <= block[:, None, :], axis=2)
-            lt = np.any(Fs[None, :, :] < block[:, None, :], axis=2)
-            keep[lo:lo + 512] = ~np.any(le & lt, axis=1)
+        # sorted lexicographically, a point can only be dominated by one before it, and if it is,
+        # by a point of the front so far: O(n x front size)
+        front = np.empty((0, F.shape[1]))
+        for i in range(n):
+            p = Fs[i]
+            if len(front) and np.any(np.all(front <= p, axis=1) & np.any(front < p, axis=1)):
+                keep[i] = False
+            else:
+                front = np.vstack([front, p])
     out = np.zeros(n, bool)
     out[order] = keep
     return out

@@ -386,6 +386,12 @@ def study_from_dict(d: dict, base_dir: str = ".", extra_motions=(), model_path=N
     files or folders (the CLI's TRAJ arguments); model_path replaces the study's model."""
     if not isinstance(d, dict):
         raise StudyError("study: expected a mapping at the top level")
+    if "limbs" in d or "platform" in d:
+        raise StudyError("this is a model file; seapkm design takes a study file that names the model, the "
+                         "motions and the design variables (docs/design.md)")
+    if d.get("kind") in ("sinusoid", "point-to-point", "samples"):
+        raise StudyError("this is a trajectory file; seapkm design takes a study file that lists it under "
+                         "'motions' (docs/design.md)")
     _mapping(d, "", _TOP_KEYS)
     if d.get("seapkm") != 1:
         _fail("seapkm", f"expected format version 1, got {_short(d.get('seapkm'))}")

@@ -220,3 +220,21 @@ def test_missing_study_file_and_bad_workers(folder, capsys):
 def test_study_errors_are_value_errors_naming_the_file(folder):
     with pytest.raises(StudyError, match=r"study\.yaml: limits\.rms_tau: expected a finite number"):
         load_study(_study_file(folder, {**GOOD, "limits": {"rms_tau": NAN}}))
+
+
+def test_a_model_or_trajectory_file_instead_of_a_study(folder, capsys):
+    for path, what in ((TORSO_MODEL, "this is a model file"), (str(folder / "motions" / "a.yaml"), "this is a trajectory file")):
+        code = main(["design", path, "--out", str(folder / "out")])
+        _, err = capsys.readouterr()
+        assert code == EXIT_INPUT and len(err.strip().splitlines()) == 1 and what in err, err
+
+
+@pytest.mark.parametrize("name", ["torso_springs", "torso_geometry"])
+def test_example_studies_load(name):
+    import os
+
+    from pkm_references import ROOT
+
+    s = load_study(os.path.join(ROOT, "examples", "studies", f"{name}.yaml"))
+    assert len(s.motions) >= (20 if name == "torso_springs" else 6)
+    assert len(s.sea_grid()) * len(s.geometry_grid()) >= 100
