@@ -91,6 +91,10 @@ def _save(fig, path):
     atomic_write_bytes(path, buf.getvalue())
 
 
+def _axis_label(v):
+    return v.name if v.name == v.parameter else f"{v.name} ({v.parameter})"
+
+
 def _ticks(values):
     return [f"{v:.3g}" for v in values]
 
@@ -113,7 +117,7 @@ def _heatmaps(folder, study, T, plt) -> list:
             ax.bar(range(len(vi.values)), share, color="#4C72B0")
             ax.set_xticks(range(len(vi.values)), _ticks(vi.values), rotation=45)
             ax.set_ylabel("share of feasible designs")
-            ax.set_xlabel(f"{vi.name} ({vi.parameter})")
+            ax.set_xlabel(_axis_label(vi))
             name = f"feasible_{vi.name}.png"
             title = f"Feasible designs over {vi.name}"
         else:
@@ -125,8 +129,8 @@ def _heatmaps(folder, study, T, plt) -> list:
             im = ax.imshow(share.reshape(ni, nj).T, origin="lower", cmap="RdYlGn", vmin=0, vmax=1, aspect="auto")
             ax.set_xticks(range(ni), _ticks(vi.values), rotation=45)
             ax.set_yticks(range(nj), _ticks(vj.values))
-            ax.set_xlabel(f"{vi.name} ({vi.parameter})")
-            ax.set_ylabel(f"{vj.name} ({vj.parameter})")
+            ax.set_xlabel(_axis_label(vi))
+            ax.set_ylabel(_axis_label(vj))
             fig.colorbar(im, ax=ax, label="share feasible (over the other variables)")
             if rec is not None:
                 ax.plot(xi[rec], xj[rec], marker="*", color="#1f3a93", markersize=16, markeredgecolor="white")
