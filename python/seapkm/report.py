@@ -38,7 +38,7 @@ _PER_ACTUATOR = ("theta", "dtheta", "d2theta", "u", "du", "d2u", "qm", "dqm", "d
 ANIMATION_FPS = 30.0
 PLOT_POINTS = 1500
 # colour of a limb without an actuator (a passive constraining limb)
-PASSIVE_COLOR = "#9AA3B5"
+PASSIVE_COLOR = "#A3A3A3"
 
 
 class ResultsTable:

@@ -2,8 +2,11 @@
 
 Checks: no console errors, no request other than the file itself, the 3D scene and the plots
 draw (screenshots are not blank), the animation advances when played and stops when paused, the
-slider moves it. Skipped (with the reason) only when /usr/bin/chromium or playwright is absent:
-tests/browser/install_browser.sh installs chromium. Runtime about 10 s (a short demo-like report,
+slider moves it. Then the report of every example model (and a mixed prismatic/revolute model
+with a passive limb): no console errors, every limb drawn in its identity colour in the 3D view,
+planar models seen from above, every plot drawn; the scene screenshots go to $SEAPKM_SCREENSHOTS
+when set (to look at them). Skipped (with the reason) only when /usr/bin/chromium or playwright is
+absent: tests/browser/install_browser.sh installs chromium. Runtime about 15 s (short reports,
 browser start, a few waits of a second).
 """
 
@@ -39,19 +42,30 @@ def report_path(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def page(report_path):
+def browser():
     with playwright_api.sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
-        context = browser.new_context(viewport={"width": 1400, "height": 900})
-        pg = context.new_page()
-        pg.console_errors, pg.requests = [], []
-        pg.on("console", lambda m: pg.console_errors.append(m.text) if m.type == "error" else None)
-        pg.on("pageerror", lambda e: pg.console_errors.append(f"uncaught: {e}"))
-        pg.on("request", lambda r: pg.requests.append(r.url))
-        pg.goto("file://" + report_path)
-        pg.wait_for_function("window.seapkmReport !== undefined", timeout=10_000)
-        yield pg
-        browser.close()
+        b = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+        yield b
+        b.close()
+
+
+def _open(browser, path, width=1400, height=900):
+    context = browser.new_context(viewport={"width": width, "height": height})
+    pg = context.new_page()
+    pg.console_errors, pg.requests = [], []
+    pg.on("console", lambda m: pg.console_errors.append(m.text) if m.type == "error" else None)
+    pg.on("pageerror", lambda e: pg.console_errors.append(f"uncaught: {e}"))
+    pg.on("request", lambda r: pg.requests.append(r.url))
+    pg.goto("file://" + path)
+    pg.wait_for_function("window.seapkmReport !== undefined", timeout=10_000)
+    return pg
+
+
+@pytest.fixture(scope="module")
+def page(report_path, browser):
+    pg = _open(browser, report_path)
+    yield pg
+    pg.context.close()
 
 
 def _pixels(png: bytes) -> np.ndarray:
@@ -131,3 +145,79 @@ def test_slider_scrubs_to_the_chosen_frame(page):
     t_end = float(_time_text(page).split()[5])
     assert abs(t_mid - t_end / 2) < 0.1
     assert page.locator("#play").inner_text().strip() == "Play"
+
+
+# ----------------------------------------------------------------------------------------------
+# every example model (issue 9): the 3D view draws any limb as its chain of joint points
+
+from test_report import EXAMPLE_IDS, EXAMPLES, example_paths, mixed_planar_spec, short_trajectory  # noqa: E402
+
+
+@pytest.fixture(scope="module", params=EXAMPLES + [("mixed", None)], ids=EXAMPLE_IDS + ["mixed"])
+def example_page(request, browser, tmp_path_factory):
+    name = request.param[0]
+    folder = tmp_path_factory.mktemp(f"browser_{name}")
+    if name == "mixed":
+        model = seapkm.model_from_dict(mixed_planar_spec())
+        traj_path = example_paths("planar_3rrr", "planar_3rrr_circle")[1]
+    else:
+        model_path, traj_path = example_paths(*request.param)
+        model = seapkm.load_model(model_path)
+    traj = seapkm.load_trajectory(short_trajectory(traj_path, folder, rate=100))
+    seapkm.solve(model, traj).to_csv(str(folder / "results.csv"))
+    write_report(str(folder), read_results(str(folder / "results.csv"), model), model, png=False)
+    pg = _open(browser, str(folder / "report.html"), 1440, 900)
+    pg.evaluate("""() => { const r = window.seapkmReport; r.play(false);
+        const t = JSON.parse(document.getElementById('report-data').textContent).anim.t;
+        r.seek(t[Math.floor(t.length / 4)]); }""")
+    yield name, model, pg
+    pg.context.close()
+
+
+def _hex_rgb(color):
+    return np.array([int(color[k:k + 2], 16) for k in (1, 3, 5)]) / 255.0
+
+
+def test_example_report_draws_every_limb_in_its_colour(example_page):
+    from seapkm.report import limb_colors
+
+    name, model, pg = example_page
+    assert pg.console_errors == []
+    png = pg.locator("#scene").screenshot()
+    if os.environ.get("SEAPKM_SCREENSHOTS"):
+        os.makedirs(os.environ["SEAPKM_SCREENSHOTS"], exist_ok=True)
+        with open(os.path.join(os.environ["SEAPKM_SCREENSHOTS"], f"scene_{name}.png"), "wb") as f:
+            f.write(png)
+    img = _pixels(png)
+    img = img[:, : img.shape[1] - 170]  # without the colour bars at the right
+    background = np.median(img.reshape(-1, 3), axis=0)
+    assert (np.linalg.norm(img - background, axis=-1) > 0.25).mean() > 0.01
+    # each limb's identity colour covers a visible stretch of the picture (its segments and dots)
+    colors = limb_colors(model)
+    assert len(colors) == model.n_limbs
+    for l, color in enumerate(colors):
+        near = np.linalg.norm(img - _hex_rgb(color), axis=-1) < 0.04
+        assert near.sum() > 150, (model.limb_names[l], color, int(near.sum()))
+
+
+def test_example_report_view_and_plots(example_page):
+    name, model, pg = example_page
+    view = pg.evaluate("[window.seapkmReport.view, window.seapkmReport.camera.el]")
+    if model.is_planar:
+        assert view[0] == "top" and abs(view[1] - np.pi / 2) < 1e-12  # from above, the xy plane
+    else:
+        assert view[0] == "3d" and view[1] < 1.0
+    # one live force bar per actuator, every plot drawn (not blank)
+    assert pg.locator("#live .live-row").count() == model.n_actuators
+    canvases = pg.locator("canvas[data-plot]")
+    assert canvases.count() >= 9
+    grid = pg.locator("#plots")
+    img = _pixels(grid.screenshot())
+    origin = grid.bounding_box()
+    for k in range(canvases.count()):
+        b = canvases.nth(k).bounding_box()
+        x0, y0 = int(b["x"] - origin["x"]), int(b["y"] - origin["y"])
+        part = img[y0:y0 + int(b["height"]), x0:x0 + int(b["width"])]
+        assert part.size > 0 and part.std() > 0.02, k
+    assert pg.locator("#per-actuator tr").count() == 1 + model.n_actuators
+    assert pg.console_errors == []

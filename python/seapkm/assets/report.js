@@ -550,7 +550,7 @@
   window.addEventListener("resize", function () { plots.forEach(function (p) { p.cache = null; }); show(); });
 
   // for tests and the curious: the current state
-  window.seapkmReport = { state: state, seek: seek, play: setPlaying };
+  window.seapkmReport = { state: state, seek: seek, play: setPlaying, camera: cam, view: A.view };
   seek(A.t[0]);
   setPlaying(!reduceMotion);
 })();
