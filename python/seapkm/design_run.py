@@ -8,6 +8,7 @@ docs/design.md describes the study file and the outputs.
 
 from __future__ import annotations
 
+import argparse
 import os
 import sys
 
@@ -145,9 +146,14 @@ def add_design_parser(sub) -> None:
                        "library: each (geometry, motion) is solved once, every SEA design follows in closed form. "
                        "Writes DIR/results/ (Parquet, resumable), DIR/designs.csv, PNGs and DIR/report.html "
                        "(docs/design.md).",
-                       epilog="example: seapkm design examples/studies/torso_springs.yaml --out out/design\n"
-                              "         seapkm design STUDY --out DIR --scheduler tcp://127.0.0.1:8786")
-    p.add_argument("study", help="study file (YAML, docs/design.md)")
+                       epilog="examples:\n"
+                              "  seapkm design examples/studies/torso_springs.yaml --out out/design\n"
+                              "  seapkm design STUDY --out DIR --workers 4                        # local cluster, 4 processes\n"
+                              "  seapkm design STUDY --out DIR --scheduler tcp://127.0.0.1:8786   # a running dask scheduler\n"
+                              "  seapkm design STUDY more_motions/ extra.yaml --out DIR           # more motions\n"
+                              "rerun the same command after an interruption: only what is missing is computed.",
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("study", metavar="STUDY", help="study file (YAML, docs/design.md)")
     p.add_argument("trajectories", nargs="*", metavar="TRAJ", help="more motions: trajectory files or folders")
     p.add_argument("--out", required=True, metavar="DIR")
     p.add_argument("--model", help="model file replacing the study's model")
