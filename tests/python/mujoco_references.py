@@ -13,7 +13,7 @@ import mujoco
 import numpy as np
 
 import seapkm
-from seapkm.mjcf import mujoco_state, to_mjcf
+from seapkm.mjcf import actuator_labels, mujoco_state, to_mjcf
 
 
 def random_rotation(rng) -> np.ndarray:
@@ -69,6 +69,7 @@ def random_sinusoid(seed: int, duration: float = 2.0, rate: float = 100.0) -> se
 
 def compile_mjcf(model: seapkm.Pkm, **kwargs):
     mj_model = mujoco.MjModel.from_xml_string(to_mjcf(model, **kwargs))
+    mj_model.opt.jacobian = mujoco.mjtJacobian.mjJAC_DENSE  # efc_J as a dense matrix (same physics)
     return mj_model, mujoco.MjData(mj_model)
 
 
@@ -78,31 +79,57 @@ def _id(mj_model, kind, name) -> int:
     return i
 
 
-def closure_jacobian(mj_model, mj_data, model: seapkm.Pkm, weld: bool) -> np.ndarray:
-    """Rows of the loop-closure constraints, from mj_jac at each closure point (not MuJoCo's efc_J):
-    relative linear velocity of the limb body and the platform at the point (connect), plus the
+def closures(mj_model, model: seapkm.Pkm):
+    """(limb name, equality id, site on the limb, site on the platform side) of each closure."""
+    out = []
+    for name in model.limb_names:
+        e = mujoco.mj_name2id(mj_model, mujoco.mjtObj.mjOBJ_EQUALITY, f"{name}_closure")
+        if e < 0:
+            continue  # the limb carrying the platform point (massless platform, no platform body)
+        out.append((name, e, _id(mj_model, mujoco.mjtObj.mjOBJ_SITE, f"{name}_S_limb"),
+                    _id(mj_model, mujoco.mjtObj.mjOBJ_SITE, f"{name}_S_platform")))
+    return out
+
+
+def closure_jacobian(mj_model, mj_data, model: seapkm.Pkm) -> np.ndarray:
+    """Rows of the loop-closure constraints from mj_jac at each closure point (independent of
+    MuJoCo's efc_J): relative linear velocity of the two bodies at the point (connect), plus the
     relative angular velocity (weld)."""
     rows = []
     nv = mj_model.nv
-    for name in model.limb_names:
-        s_limb = _id(mj_model, mujoco.mjtObj.mjOBJ_SITE, f"{name}_S_limb")
-        s_plat = _id(mj_model, mujoco.mjtObj.mjOBJ_SITE, f"{name}_S_platform")
+    for _, e, s_limb, s_plat in closures(mj_model, model):
         point = mj_data.site_xpos[s_plat].copy()
         jp1, jr1, jp2, jr2 = (np.zeros((3, nv)) for _ in range(4))
         mujoco.mj_jac(mj_model, mj_data, jp1, jr1, point, int(mj_model.site_bodyid[s_limb]))
         mujoco.mj_jac(mj_model, mj_data, jp2, jr2, point, int(mj_model.site_bodyid[s_plat]))
         rows.append(jp1 - jp2)
-        if weld:
+        if mj_model.eq_type[e] == mujoco.mjtEq.mjEQ_WELD:
             rows.append(jr1 - jr2)
-    return np.vstack(rows)
+    return np.vstack(rows) if rows else np.zeros((0, nv))
 
 
-def actuation_matrix(mj_model, model: seapkm.Pkm, joint_suffix=None) -> np.ndarray:
-    """(nv, L) generalized force direction of each actuator (gear 1 motors on one dof each)."""
-    B = np.zeros((mj_model.nv, model.n_limbs))
-    for l, name in enumerate(model.limb_names):
-        joint = f"{name}_{joint_suffix}" if joint_suffix else f"{name}_j{model.actuated[l]}"
-        B[mj_model.jnt_dofadr[_id(mj_model, mujoco.mjtObj.mjOBJ_JOINT, joint)], l] = 1.0
+def equality_jacobian(mj_model, mj_data) -> np.ndarray:
+    """MuJoCo's own constraint Jacobian of the equality rows (efc_J after mj_forward; dense)."""
+    rows = mj_data.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY
+    return np.asarray(mj_data.efc_J).reshape(mj_data.nefc, mj_model.nv)[rows]
+
+
+def null_space(J, tol=1e-10):
+    """Orthonormal basis (nv, nv - rank) of the velocities the constraints J allow, and the rank."""
+    nv = J.shape[1]
+    if J.shape[0] == 0:
+        return np.eye(nv), 0
+    _, s, Vt = np.linalg.svd(J)
+    rank = int(np.sum(s > tol * max(1.0, s[0])))
+    return Vt[rank:].T, rank
+
+
+def actuation_matrix(mj_model, model: seapkm.Pkm, sea=False) -> np.ndarray:
+    """(nv, n_a) generalized force direction of each actuator (gear 1 motors on one dof each)."""
+    B = np.zeros((mj_model.nv, model.n_actuators))
+    for i in range(model.n_actuators):
+        a = _id(mj_model, mujoco.mjtObj.mjOBJ_ACTUATOR, f"{actuator_labels(model)[i]}_{'tau' if sea else 'u'}")
+        B[mj_model.jnt_dofadr[mj_model.actuator_trnid[a, 0]], i] = 1.0
     return B
 
 
@@ -111,9 +138,7 @@ def closure_gaps(mj_model, mj_data, model: seapkm.Pkm):
 
     Needs mj_forward (positions, velocities) and mj_rnePostConstraint with the wanted qacc."""
     gp = gv = ga = 0.0
-    for name in model.limb_names:
-        s1 = _id(mj_model, mujoco.mjtObj.mjOBJ_SITE, f"{name}_S_limb")
-        s2 = _id(mj_model, mujoco.mjtObj.mjOBJ_SITE, f"{name}_S_platform")
+    for _, _, s1, s2 in closures(mj_model, model):
         gp = max(gp, float(np.abs(mj_data.site_xpos[s1] - mj_data.site_xpos[s2]).max()))
         v1, v2, a1, a2 = (np.zeros(6) for _ in range(4))
         mujoco.mj_objectVelocity(mj_model, mj_data, mujoco.mjtObj.mjOBJ_SITE, s1, v1, 0)
@@ -125,15 +150,21 @@ def closure_gaps(mj_model, mj_data, model: seapkm.Pkm):
     return gp, gv, ga
 
 
-def mujoco_inverse_forces(model: seapkm.Pkm, res, i: int, mj_model, mj_data, *, sea=False, weld=False):
+def mujoco_inverse_forces(model: seapkm.Pkm, res, i: int, mj_model, mj_data, *, sea=False, u_seapkm=None,
+                          weights=None):
     """Actuator forces from MuJoCo's equations of motion at seapkm's state of sample i.
 
-    Sets qpos, qvel (and qacc) from seapkm's kinematics, takes M (mj_fullM) and the bias
-    qfrc_bias (Coriolis, centrifugal, gravity) from MuJoCo and solves
-        M qacc + bias - qfrc_passive = B u + J_eq^T lambda
-    for (u, lambda) by least squares (J_eq: the closure constraints from mj_jac). With sea=True the
-    actuators are the motor joints and u is the motor torque tau (the tendon springs are passive).
-    Returns (u, info dict with the least-squares residual, rhs scale and closure gaps).
+    Sets qpos, qvel (and qacc) from seapkm's kinematics, takes M (mj_fullM), the bias qfrc_bias
+    (Coriolis, centrifugal, gravity), the passive forces and the closure Jacobian J (efc_J of the
+    equality constraints) from MuJoCo, and solves
+        M qacc + bias - qfrc_passive = B u + J^T lambda
+    for u: with Z an orthonormal basis of null(J) (the motions the closed loops allow; J may have
+    redundant rows, e.g. a planar mechanism's out-of-plane rows), Z^T B u = Z^T rhs is MuJoCo's
+    version of J_IK^T u = b, solved for the (weighted, Sum w_i u_i^2) minimum-norm u (the unique u
+    when n_a equals the mobility). With sea=True the actuators are the motor joints and u is the
+    motor torque tau (the tendon springs are passive). u_seapkm: seapkm's forces, whose residual
+    in these equations is reported. Returns (u, info dict: residuals relative to max|rhs|, the
+    mobility, closure gaps, ...).
     """
     kw = dict(qm=res.qm[i], dqm=res.dqm[i], d2qm=res.d2qm[i]) if sea else {}
     qpos, qvel, qacc = mujoco_state(mj_model, model, res.q[i], res.dq[i], res.platform_pose[i],
@@ -145,24 +176,51 @@ def mujoco_inverse_forces(model: seapkm.Pkm, res, i: int, mj_model, mj_data, *, 
     M = np.zeros((mj_model.nv, mj_model.nv))
     mujoco.mj_fullM(mj_model, mj_data, M)
     rhs = M @ qacc + mj_data.qfrc_bias - mj_data.qfrc_passive
+    J = equality_jacobian(mj_model, mj_data)
+    J_jac = closure_jacobian(mj_model, mj_data, model)
     # the same left-hand side by MuJoCo's recursive Newton-Euler (independent of M and bias)
     mj_data.qacc[:] = qacc
     rne = np.zeros(mj_model.nv)
     mujoco.mj_rne(mj_model, mj_data, 1, rne)
     mujoco.mj_rnePostConstraint(mj_model, mj_data)
     gaps = closure_gaps(mj_model, mj_data, model)
-    J = closure_jacobian(mj_model, mj_data, model, weld)
-    B = actuation_matrix(mj_model, model, "qm" if sea else None)
-    A = np.hstack([B, J.T])
-    sol, *_ = np.linalg.lstsq(A, rhs, rcond=None)
+    Z, rank = null_space(J)
+    B = actuation_matrix(mj_model, model, sea)
+    C, d = Z.T @ B, Z.T @ rhs
+    w = np.ones(model.n_actuators) if weights is None else np.asarray(weights, float)
+    s = 1.0 / np.sqrt(w)  # u = s * v with min |v|: the minimum of Sum w_i u_i^2
+    v, *_ = np.linalg.lstsq(C * s[None, :], d, rcond=None)
+    u = s * v
     scale = max(float(np.abs(rhs).max()), 1.0)
+
+    def full_residual(uu):  # best lambda for these forces, then what is left of the equations
+        lam, *_ = np.linalg.lstsq(J.T, rhs - B @ uu, rcond=None) if J.shape[0] else (np.zeros(0),)
+        return float(np.abs(B @ uu + J.T @ lam - rhs).max()) / scale
+
+    _, rank_jac = null_space(J_jac)
+    pos, R = platform_frame(mj_model, mj_data)
+    P = res.platform_pose[i]
     info = {
-        "residual": float(np.abs(A @ sol - rhs).max()) / scale,
-        "rne_vs_M": float(np.abs(rne - mj_data.qfrc_passive - rhs).max()) / scale,
-        "cond": float(np.linalg.cond(A)),
+        "residual": full_residual(u),
+        "reduced_residual": float(np.abs(C @ u - d).max()) / scale,
+        # (mj_rne leaves out the joints' armature, i.e. the SEA motors' M_m: added here)
+        "rne_vs_M": float(np.abs(rne + mj_model.dof_armature * qacc - mj_data.qfrc_passive - rhs).max()) / scale,
+        "mobility": mj_model.nv - rank,
+        "constraint_rows": J.shape[0],
+        "constraint_rank": rank,
+        # efc_J and the mj_jac closure rows allow the same motions
+        "efc_vs_mj_jac": float(np.abs(J_jac @ Z).max()) if J.shape[0] else 0.0,
+        "rank_mj_jac": rank_jac,
+        "cond": float(np.linalg.cond(C)),
         "gap_pos": gaps[0], "gap_vel": gaps[1], "gap_acc": gaps[2],
+        # MuJoCo's platform (body, or the site of a massless one) where seapkm's is
+        "platform_gap": max(float(np.abs(pos - P[:3, 3]).max()),
+                            0.0 if R is None else float(np.abs(R - P[:3, :3]).max())),
     }
-    return sol[:model.n_limbs], info
+    if u_seapkm is not None:
+        info["seapkm_residual"] = full_residual(np.asarray(u_seapkm, float))
+        info["seapkm_reduced_residual"] = float(np.abs(C @ u_seapkm - d).max()) / scale
+    return u, info
 
 
 def rotation_angle(R_a, R_b) -> float:
@@ -172,12 +230,23 @@ def rotation_angle(R_a, R_b) -> float:
     return float(np.arctan2(s, 0.5 * (np.trace(R) - 1.0)))
 
 
+def platform_frame(mj_model, mj_data):
+    """Current platform position (3,) and rotation (3, 3) in MuJoCo: the platform body's, or for an
+    export without one (massless platform) the position of the 'platform' site and None (that
+    platform's orientation is free and meaningless)."""
+    body = mujoco.mj_name2id(mj_model, mujoco.mjtObj.mjOBJ_BODY, "platform")
+    if body >= 0:
+        return mj_data.xpos[body].copy(), mj_data.xmat[body].reshape(3, 3).copy()
+    site = _id(mj_model, mujoco.mjtObj.mjOBJ_SITE, "platform")
+    return mj_data.site_xpos[site].copy(), None
+
+
 def simulate_open_loop(model: seapkm.Pkm, traj, t0: float, horizon: float, dt: float, *, sea=False,
-                       scale=None, **mjcf_kwargs):
+                       scale=None, integrator="RK4", **mjcf_kwargs):
     """MuJoCo (RK4, step dt) from seapkm's state at t0, driven open loop by seapkm's u (or tau with
-    sea=True), sampled at the middle of each step (second-order accurate input). scale: (L,)
+    sea=True), sampled at the middle of each step (second-order accurate input). scale: (n_a,)
     factors applied to the forces (perturbation). Returns (t, position error (m), orientation error
-    (rad), seconds of MuJoCo stepping)."""
+    (rad; zero without a platform body), seconds of MuJoCo stepping)."""
     n = int(round(horizon / dt))
     t = t0 + np.arange(n + 1) * dt
     ref = seapkm.solve(model, traj, times=t)
@@ -185,20 +254,23 @@ def simulate_open_loop(model: seapkm.Pkm, traj, t0: float, horizon: float, dt: f
     drive = mid.tau if sea else mid.u
     if scale is not None:
         drive = drive * np.asarray(scale, float)[None, :]
-    mj_model, mj_data = compile_mjcf(model, sea=sea, timestep=dt, integrator="RK4", **mjcf_kwargs)
+    mj_model, mj_data = compile_mjcf(model, sea=sea, timestep=dt, integrator=integrator, **mjcf_kwargs)
     kw = dict(qm=ref.qm[0], dqm=ref.dqm[0]) if sea else {}
     qpos, qvel, _ = mujoco_state(mj_model, model, ref.q[0], ref.dq[0], ref.platform_pose[0],
                                  ref.platform_twist[0, 0], **kw)
     mj_data.qpos[:] = qpos
     mj_data.qvel[:] = qvel
-    body = _id(mj_model, mujoco.mjtObj.mjOBJ_BODY, "platform")
     pos_err = np.zeros(n + 1)
     rot_err = np.zeros(n + 1)
     start = time.perf_counter()
     for k in range(n):
         mj_data.ctrl[:] = drive[k]
         mujoco.mj_step(mj_model, mj_data)
+        mujoco.mj_kinematics(mj_model, mj_data)  # body poses of the new state (mj_step leaves the old)
         P = ref.platform_pose[k + 1]
-        pos_err[k + 1] = np.linalg.norm(mj_data.xpos[body] - P[:3, 3])
-        rot_err[k + 1] = rotation_angle(P[:3, :3], mj_data.xmat[body].reshape(3, 3))
+        pos, R = platform_frame(mj_model, mj_data)
+        pos_err[k + 1] = np.linalg.norm(pos - P[:3, 3])
+        if R is not None:
+            rot_err[k + 1] = rotation_angle(P[:3, :3], R)
+    assert np.all(np.isfinite(mj_data.qpos)), "MuJoCo diverged"
     return t, pos_err, rot_err, time.perf_counter() - start

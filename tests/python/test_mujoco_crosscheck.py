@@ -1,26 +1,25 @@
-"""Actuator forces u against MuJoCo (an independent simulator) on the same Stewart platforms.
+"""Hexapod-specific MuJoCo cross-checks of u (the example models, the torso among them, are checked by
+the parametrised set in test_mujoco_general.py).
 
 The MJCF comes from seapkm.mjcf.to_mjcf (legs as U-P body chains, the platform a free body closed by
 <connect> ball constraints at the S centres; see that module's docstring).
 
-(i) Inverse dynamics: at seapkm's state (limb q, dq, d2q; platform pose, twist, dV_p) MuJoCo's own
-    equations of motion M qacc + bias = B u + J_eq^T lambda (M from mj_fullM, bias = qfrc_bias,
-    J_eq from mj_jac at the S centres; no soft-constraint solver) are solved for (u, lambda) by
-    least squares. Both sides are exact rigid-body dynamics of the same mechanism evaluated in double
-    precision, so the disagreement is roundoff: measured <= 1.1e-14 relative to max|u| (torso and
-    random hexapods). Tolerance 1e-10: x1e4 margin for other platforms/compilers, while any
-    modelling error (a COM, an inertia rotation, a sign, the free-joint velocity convention) gives
-    1e-3 or more. With weld closures (all S hinges exported, their bodies given 1e-9 kg / 1e-12 kg m^2)
-    the tiny masses show: measured ~1.3e-9 relative, tolerance 1e-7; and the disagreement scales
-    with the tiny mass (1e-12 kg -> below 1e-11), which is what proves it is their effect.
-(ii) Forward simulation: MuJoCo (RK4, dt = 2.5e-4 s, stiff connect constraints) starts from the
-    loop-consistent state at t0 and is driven open loop by seapkm's u(t) (at the middle of each
-    step). A force-driven platform is open-loop unstable and the input is held over a step (second
-    order in dt), so errors grow with time: over 0.5 s the torso platform stays within 1.1e-7 m and
-    5.5e-7 rad of seapkm's reference (measured); tolerances 1e-5 m and 5e-5 rad (x100 margin). With
-    leg 1's force +1% the error reaches ~1e-2 m: we require it to be > 100x the nominal error and
-    > 1e-3 m, so the test fails if seapkm's u were wrong by 1%.
-Runtime: about 6-9 s on one core (MuJoCo stepping ~0.5 s per 0.5 s simulated run).
+Inverse dynamics: at seapkm's state (limb q, dq, d2q; platform pose, twist, dV_p) MuJoCo's own
+equations of motion M qacc + bias = B u + J^T lambda (M from mj_fullM, bias = qfrc_bias, J = efc_J
+of the closure constraints; no soft-constraint solver) are solved for u (mujoco_references). Both
+sides are exact rigid-body dynamics of the same mechanism evaluated in double precision, so the
+disagreement is roundoff: measured <= 1.1e-14 relative to max|u| (random hexapods). Tolerance
+1e-10: x1e4 margin for other platforms/compilers, while any modelling error (a COM, an inertia
+rotation, a sign, the free-joint velocity convention) gives 1e-3 or more.
+- A massless U cross is not exported as a body (its joint moves to the cylinder body): exact too.
+- With weld closures (every S hinge exported, the massless S bodies merged into the last one, which
+  takes a share of the platform inertia) exact too, whatever the stand-in mass.
+- A massless rod (the last kept body before the connect) does need MuJoCo's stand-in mass
+  (massless_mass): measured 8e-10 relative with 1e-9 kg, and 1000x less with 1e-12 kg, which is what
+  proves the disagreement is the stand-in's.
+Forward simulation: MuJoCo (RK4, dt = 2.5e-4 s) driven open loop by seapkm's u on a random hexapod
+tracks within 1e-5 m / 5e-5 rad over 0.5 s; all legs +1% gives > 1e-3 m.
+Runtime: about 3 s on one core.
 """
 
 from __future__ import annotations
@@ -37,15 +36,15 @@ from mujoco_references import (
     random_sinusoid,
     simulate_open_loop,
 )
-from seapkm.mjcf import closure_kinds, export_mjcf, to_mjcf
+from seapkm.mjcf import closure_kinds, closure_plan, export_mjcf, to_mjcf
 
 TORSO = "examples/models/recupera_torso.yaml"
 TORSO_TRAJ = "examples/trajectories/torso_sinusoid.yaml"
-U_REL = 1e-10  # (i) connect closures: roundoff (module docstring)
-U_REL_WELD = 1e-7  # (i) weld closures: 1e-9 kg stand-ins for the massless S bodies
+U_REL = 1e-10  # roundoff (module docstring)
+U_REL_STAND_IN = 1e-8  # a 1e-9 kg stand-in for a massless rod
 GAP = 1e-10  # closure sites at seapkm's IK solution: position (m), velocity (m/s), acceleration (m/s^2)
-HORIZON, DT = 0.5, 2.5e-4  # (ii)
-POS_TOL, ROT_TOL = 1e-5, 5e-5  # (ii) m, rad
+HORIZON, DT = 0.5, 2.5e-4
+POS_TOL, ROT_TOL = 1e-5, 5e-5  # m, rad
 RANDOM_SEEDS = (3, 11, 29)
 
 
@@ -60,10 +59,10 @@ def _check_inverse(model, traj, times, closure="auto", tol=U_REL, **kwargs):
     mj_model, mj_data = compile_mjcf(model, closure=closure, **kwargs)
     worst = 0.0
     for i in range(len(times)):
-        u, info = mujoco_inverse_forces(model, res, i, mj_model, mj_data, weld=(closure == "weld"))
+        u, info = mujoco_inverse_forces(model, res, i, mj_model, mj_data)
         # the state handed to MuJoCo closes every loop (checks qpos/qvel/qacc conventions)
         assert info["gap_pos"] < GAP and info["gap_vel"] < GAP and info["gap_acc"] < 1e3 * GAP, info
-        assert info["residual"] < 1e-12, info  # the square system is solved exactly
+        assert info["mobility"] == 6 and info["residual"] < 1e-12, info  # exactly solvable
         assert info["rne_vs_M"] < 1e-12, info  # M qacc + bias agrees with MuJoCo's own RNE
         rel = float(np.abs(u - res.u[i]).max() / np.abs(res.u[i]).max())
         worst = max(worst, rel)
@@ -74,6 +73,7 @@ def _check_inverse(model, traj, times, closure="auto", tol=U_REL, **kwargs):
 def test_export_closes_every_leg_with_a_connect_at_the_S_centre(torso, tmp_path):
     model, _ = torso
     assert closure_kinds(model) == ["connect"] * 6
+    assert closure_plan(model) == {"platform_body": True, "kinds": ["connect"] * 6, "keep": [3] * 6}
     path = tmp_path / "torso.xml"
     export_mjcf(model, str(path))
     mj_model = mujoco.MjModel.from_xml_path(str(path))
@@ -86,12 +86,6 @@ def test_export_closes_every_leg_with_a_connect_at_the_S_centre(torso, tmp_path)
     assert mj_model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_CONTACT
 
 
-def test_u_matches_mujoco_equations_of_motion_torso(torso):
-    model, traj = torso
-    worst = _check_inverse(model, traj, np.linspace(0.0, traj.duration, 13))
-    print(f"\n(i) torso: worst relative u disagreement vs MuJoCo {worst:.2e}")
-
-
 @pytest.mark.parametrize("seed", RANDOM_SEEDS)
 def test_u_matches_mujoco_equations_of_motion_random_hexapods(seed):
     model = random_hexapod(seed)
@@ -101,10 +95,11 @@ def test_u_matches_mujoco_equations_of_motion_random_hexapods(seed):
 
 
 def test_u_matches_mujoco_with_a_massless_U_cross():
-    # a massless body inside the exported chain gets MuJoCo's stand-in mass: still agreement
+    # the massless U cross is no MuJoCo body: its hinge goes on the cylinder body, no stand-in mass
     model = random_hexapod(5, ucross_mass=0.0, ucross_inertia=0.0)
-    traj = random_sinusoid(5)
-    worst = _check_inverse(model, traj, np.linspace(0.0, traj.duration, 5), tol=U_REL_WELD)
+    mj_model, _ = compile_mjcf(model)
+    assert mj_model.nbody == 1 + 6 * 2 + 1  # world, 6 x (cylinder, rod), platform
+    worst = _check_inverse(model, random_sinusoid(5), np.linspace(0.0, 2.0, 5))
     print(f"\n(i) massless U cross: worst relative u disagreement {worst:.2e}")
 
 
@@ -123,26 +118,28 @@ def test_u_matches_mujoco_when_the_last_S_body_has_mass():
     print(f"\n(i) massive last S body (merged into the platform): worst relative u disagreement {worst:.2e}")
 
 
-def test_u_matches_mujoco_with_weld_closures_and_tiny_mass_effect_scales(torso):
+def test_u_matches_mujoco_with_weld_closures_whatever_the_stand_in_mass(torso):
     model, traj = torso
     times = np.linspace(0.0, traj.duration, 5)
-    w9 = _check_inverse(model, traj, times, closure="weld", tol=U_REL_WELD, massless_mass=1e-9)
-    w12 = _check_inverse(model, traj, times, closure="weld", tol=U_REL_WELD, massless_mass=1e-12)
+    mj_model, _ = compile_mjcf(model, closure="weld")
+    assert np.all(mj_model.eq_type == mujoco.mjtEq.mjEQ_WELD) and mj_model.nv == 6 + 6 * 6
+    # the massless S bodies merged into the last one, which carries 1/7 of the platform (exact)
+    assert abs(mj_model.body_mass.sum() - model.total_mass()) < 1e-12
+    w9 = _check_inverse(model, traj, times, closure="weld", massless_mass=1e-9)
+    w12 = _check_inverse(model, traj, times, closure="weld", massless_mass=1e-12)
     print(f"\n(i) weld closures: stand-in mass 1e-9 kg -> {w9:.2e}, 1e-12 kg -> {w12:.2e}")
-    # the disagreement is the stand-in masses' inertial/gravity force: 1000x less mass, >100x less error
+
+
+def test_a_stand_in_mass_shows_and_scales_with_its_size():
+    # a massless rod is the last kept body before the connect: it needs MuJoCo's stand-in mass
+    model = random_hexapod(13, rod_mass=0.0)
+    traj = random_sinusoid(13)
+    times = np.linspace(0.0, traj.duration, 5)
+    w9 = _check_inverse(model, traj, times, tol=U_REL_STAND_IN, massless_mass=1e-9)
+    w12 = _check_inverse(model, traj, times, tol=U_REL_STAND_IN, massless_mass=1e-12)
+    print(f"\n(i) massless rods: stand-in mass 1e-9 kg -> {w9:.2e}, 1e-12 kg -> {w12:.2e}")
+    # the disagreement is the stand-ins' inertial/gravity force: 1000x less mass, >100x less error
     assert w12 < 1e-11 and w9 > 100 * w12
-
-
-def test_mujoco_driven_by_u_tracks_the_platform_trajectory_and_1pct_error_is_detected(torso):
-    model, traj = torso
-    t, pe, re, secs = simulate_open_loop(model, traj, 0.0, HORIZON, DT)
-    scale = np.ones(6)
-    scale[0] = 1.01
-    _, pp, rp, _ = simulate_open_loop(model, traj, 0.0, HORIZON, DT, scale=scale)
-    print(f"\n(ii) torso, {HORIZON} s, dt {DT}: nominal max error {pe.max():.2e} m, {re.max():.2e} rad; "
-          f"leg 1 +1%: {pp.max():.2e} m, {rp.max():.2e} rad ({secs:.2f} s of MuJoCo per run)")
-    assert pe.max() < POS_TOL and re.max() < ROT_TOL
-    assert pp.max() > 1e-3 and pp.max() > 100 * pe.max() and rp.max() > 100 * re.max()
 
 
 @pytest.mark.parametrize("seed", RANDOM_SEEDS[:1])
