@@ -223,6 +223,12 @@ def _limiting_png(folder, study, T, plt):
             "and the actuator where it occurs")
 
 
+def _rule(study, T):
+    from seapkm.design_run import recommend_rule
+
+    return recommend_rule(study, T)
+
+
 def _data_uri(path):
     with open(path, "rb") as f:
         return "data:image/png;base64," + base64.b64encode(f.read()).decode("ascii")
@@ -268,8 +274,7 @@ def _report_data(study, T, stats, figures):
                  "pareto": int(T.pareto.sum()), "motions": len(study.motions), "actuators": study.n_actuators,
                  "solves": stats.tasks_total, "solves_run": stats.tasks_run, "seconds": round(stats.seconds, 2),
                  "workers": stats.workers, "generated": _dt.datetime.now().strftime("%Y-%m-%d %H:%M"),
-                 "recommend_rule": "largest smallest margin on the Pareto front" if study.recommend == "margin"
-                 else f"best {study.recommend}"},
+                 "recommend_rule": _rule(study, T)},
         "variables": [{"name": v.name, "parameter": v.parameter,
                        "actuators": "geometry" if v.actuators is None else
                        ("all" if len(v.actuators) == study.n_actuators else

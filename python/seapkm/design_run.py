@@ -73,6 +73,14 @@ def design(study, out: str, *, motions=(), model=None, scheduler: str | None = N
     return DesignRun(study, table, stats, paths)
 
 
+def recommend_rule(study, T) -> str:
+    """How the recommended design was chosen, in words."""
+    if study.recommend == "margin" and T.limit_names:
+        return "largest smallest margin on the Pareto front"
+    name = study.recommend if study.recommend != "margin" else T.objective_names[0]
+    return f"best {name}" + (" (no limits, so no margins)" if not T.limit_names else "")
+
+
 def _fmt(x, unit=""):
     return f"{x:.4g}{(' ' + unit) if unit else ''}"
 
@@ -85,7 +93,7 @@ def print_design_summary(run: DesignRun, file=None) -> None:
     n = len(T)
     print(f"study {s.name!r}: {n} designs x {len(s.motions)} motions; {st.tasks_run} of {st.tasks_total} solves "
           f"run ({st.tasks_skipped} already in the results) in {st.seconds:.1f} s"
-          + (f" on {st.workers} workers" if st.workers else ""), file=file)
+          + (f" on {st.workers} worker{'s' if st.workers > 1 else ''}" if st.workers else ""), file=file)
     print(f"  feasible designs: {int(T.feasible.sum())} of {n}; Pareto front ({', '.join(f'{o} {x}' for o, x in s.objectives)}): "
           f"{int(T.pareto.sum())} designs", file=file)
     lim = T.limiting[~T.feasible]
@@ -99,14 +107,21 @@ def print_design_summary(run: DesignRun, file=None) -> None:
         print("  no feasible design: relax a limit or widen the ranges (report.html shows what limits each design)",
               file=file)
         return
-    print(f"  recommended design ({'largest smallest margin on the Pareto front' if s.recommend == 'margin' else 'best ' + s.recommend}):",
-          file=file)
+    print(f"  recommended design ({recommend_rule(s, T)}):", file=file)
     for name, value in T.design(d).items():
         print(f"    {name:<20} {_fmt(value)}", file=file)
     for name, (margin, value, limit, motion, act) in T.margins(d).items():
         unit = metric_unit(name, s.actuated_types[act] if act >= 0 else "prismatic")
         print(f"    {name:<20} {_fmt(value, unit):>14} of {_fmt(limit, unit):<12} margin {100 * margin:5.1f} %"
               f"  ({motion}, actuator {act + 1})", file=file)
+    if not T.limit_names:  # no limits, no margins: the worst figures over the library
+        from seapkm.design_study import METRICS
+
+        for name in METRICS:
+            m, a = int(T.worst_motion[name][d]), int(T.worst_actuator[name][d])
+            unit = metric_unit(name, s.actuated_types[a] if a >= 0 else "prismatic")
+            print(f"    {name:<20} {_fmt(T.worst[name][d], unit):>14}  ({T.motion_names[m] if m >= 0 else ''}, "
+                  f"actuator {a + 1})", file=file)
     for r in getattr(T, "closed_loop", []):
         vals = ", ".join(f"{k} {_fmt(v)}" for k, v in T.design(r["design_index"]).items())
         state = "stable" if r["stable"] else ("failed: " + r["error"] if r["error"] else

@@ -28,6 +28,12 @@
           `<td class="${r.margin < 0.1 ? "low" : "ok"}">${pct(r.margin)}</td><td class="text">${esc(r.motion)}, actuator ${r.actuator}</td></tr>`;
       });
       h += "</table>";
+    } else {
+      h += "<table id='worst-table'><tr><th class='text'>figure</th><th>worst value</th><th class='text'>where</th></tr>";
+      rec.worst.forEach((r) => {
+        h += `<tr><td class="text">${esc(r.figure)}</td><td>${fmt(r.value)} ${esc(r.unit)}</td><td class="text">${esc(r.motion)}, actuator ${r.actuator}</td></tr>`;
+      });
+      h += "</table>";
     }
     el("rec-body").innerHTML = h;
   }
