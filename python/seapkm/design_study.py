@@ -46,6 +46,7 @@ MAX_VALUES = 10_000         # values of one variable
 MAX_DESIGNS = 5_000_000     # SEA designs x geometries
 MAX_TASKS = 1_000_000       # geometries x motions
 MAX_MOTIONS = 100_000
+MAX_SAMPLES = 10_000_000   # samples of one motion (a solve holds about 1.5 kB per sample)
 
 _TOP_KEYS = {"seapkm", "kind", "name", "description", "model", "builder", "motions", "variables", "limits",
              "objectives", "solver", "recommend", "closed_loop"}
@@ -238,6 +239,9 @@ def _load_motion(path, where, names) -> Motion:
         traj = load_trajectory(path)
     except TrajectoryError as e:
         _fail(where, str(e))
+    n = float(traj.duration) * float(traj.rate)
+    if not n <= MAX_SAMPLES:
+        _fail(where, f"{path}: {n:.3g} samples (duration x rate), more than {MAX_SAMPLES:.0e} per motion")
     h = hashlib.sha256()
     with open(path, "rb") as f:
         raw = f.read()

@@ -41,6 +41,7 @@ def folder(tmp_path):
     (tmp_path / "motions" / "a.yaml").write_text(yaml.safe_dump(MOTION))
     (tmp_path / "motions" / "b.yaml").write_text(yaml.safe_dump({**MOTION, "duration": 0.6}))
     (tmp_path / "bad_motion.yaml").write_text(yaml.safe_dump({**MOTION, "rate": "fast"}))
+    (tmp_path / "huge_motion.yaml").write_text(yaml.safe_dump({**MOTION, "rate": 1e12}))
     return tmp_path
 
 
@@ -132,6 +133,7 @@ HOSTILE = [
     (_set("motions", ["missing.yaml"]), "motions[0]: missing.yaml: no such file or folder"),
     (_set("motions", [17]), "motions[0]: expected a non-empty string"),
     (_set("motions", ["bad_motion.yaml"]), "motions[0]: "),
+    (_set("motions", ["motions", "huge_motion.yaml"]), "motions[1]: "),
     (_set("motions", _DELETE), "motions: missing"),
     (_set("model", "nowhere.yaml"), "model: "),
     (_set("model", _DELETE), "model: give either 'model'"),
