@@ -245,3 +245,26 @@ def test_open_loop_feedforward_loses_a_mismatched_plant_and_the_run_stops(model,
     assert "lost_at" in s.info and s.info["lost_at"] < 2.0
     assert s.t[-1] <= s.info["lost_at"]
     assert s.pos_err[-1] > 0.01 and s.max_pos_err <= 0.05 + 1e-9
+
+
+def test_flatness_keeps_the_redundant_model_with_a_mass_mismatch():
+    """Redundant 4-RRR (4 springs, 3 task coordinates), plant masses x1.05, offset 2.2 mm / 0.01 rad,
+    1.5 s of the circle at rtol 1e-8: the loop stays stable with all four springs acting and the
+    internal forces regulated. Measured over [0.8 s, 1.5 s]: 1.3e-4 m / 1.8e-3 rad (the 5% mass error's
+    phantom acceleration, as on the torso), internal forces |u - u*| up to 6.6e-4 N m (against the
+    nominal model's minimum-norm u* of the plant's motion). Bounds 3e-4 m and 3e-3 rad (x1.6 margin on
+    the rotation), internal forces below 1e-2 N m (|u| up to 0.73 N m)."""
+    name = "planar_4rrr_redundant"
+    traj_name, offset = EXAMPLES[name]
+    model = load_model(os.path.join(ROOT, "examples", "models", f"{name}.yaml"))
+    traj = load_trajectory(os.path.join(ROOT, "examples", "trajectories", f"{traj_name}.yaml"))
+    ref = Reference(model, traj)
+    ctrl = Flatness(ref)
+    s = simulate(model, traj, ctrl, plant_model=scaled_model(model, 1.05), offset=offset, duration=1.5, rate=20)
+    late = s.t >= 0.8
+    internal = max(_internal_force_error(ctrl, *unpack(y, model)) for y in s.y[late])
+    print(f"\n{name}, masses x1.05: after 0.8 s max {s.pos_err[late].max():.2e} m / {s.rot_err[late].max():.2e} rad, "
+          f"internal forces {internal:.2e} N m, |u| {np.abs(s.u).max():.2e} ({s.seconds:.1f} s)")
+    assert "lost_at" not in s.info
+    assert s.pos_err[late].max() < 3e-4 and s.rot_err[late].max() < 3e-3
+    assert internal < 1e-2
