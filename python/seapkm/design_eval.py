@@ -22,8 +22,8 @@ from seapkm.design_study import METRICS
 __all__ = ["sea_signals", "actuator_metrics", "design_metrics", "SIGNALS"]
 
 SIGNALS = ("theta", "dtheta", "d2theta", "u", "du", "d2u")
-# elements of one (triples x samples) block: bounds the memory of a chunk (about 32 MB per array)
-CHUNK_ELEMENTS = 4_000_000
+# elements of one (triples x samples) block: 4 MB per array, near the cache (measured faster than 32 MB)
+CHUNK_ELEMENTS = 500_000
 
 
 def sea_signals(res, K, M_m, D_m) -> dict:
@@ -57,14 +57,18 @@ def actuator_metrics(theta, dtheta, d2theta, u, du, d2u, K, M_m, D_m) -> dict:
     for lo in range(0, T, step):
         sl = slice(lo, min(lo + step, T))
         c = (1.0 / K[sl])[:, None]
-        dqm = dtheta[None, :] + c * du[None, :]
-        d2qm = d2theta[None, :] + c * d2u[None, :]
-        tau = M_m[sl, None] * d2qm + D_m[sl, None] * dqm + u[None, :]
-        out["peak_tau"][sl] = np.abs(tau).max(axis=1)
-        out["rms_tau"][sl] = np.sqrt(np.mean(tau * tau, axis=1))
-        out["peak_motor_speed"][sl] = np.abs(dqm).max(axis=1)
-        np.multiply(tau, dqm, out=tau)
-        out["peak_power"][sl] = np.abs(tau).max(axis=1)
+        dqm = c * du[None, :]
+        dqm += dtheta[None, :]
+        tau = c * d2u[None, :]
+        tau += d2theta[None, :]                      # d2q_m
+        tau *= M_m[sl, None]
+        tau += D_m[sl, None] * dqm
+        tau += u[None, :]
+        out["peak_tau"][sl] = np.maximum(tau.max(axis=1), -tau.min(axis=1))
+        out["rms_tau"][sl] = np.sqrt(np.einsum("ij,ij->i", tau, tau) / N)
+        out["peak_motor_speed"][sl] = np.maximum(dqm.max(axis=1), -dqm.min(axis=1))
+        tau *= dqm
+        out["peak_power"][sl] = np.maximum(tau.max(axis=1), -tau.min(axis=1))
     return out
 
 
