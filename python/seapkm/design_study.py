@@ -173,11 +173,20 @@ class Study:
 
     def geometry_grid(self) -> np.ndarray:
         """(G, n_geometry_variables) every combination of the geometry variables (G = 1 without)."""
-        return _product([v.values for v in self.geometry_variables])
+        return self._grid("_geometry_grid", self.geometry_variables)
 
     def sea_grid(self) -> np.ndarray:
         """(S, n_sea_variables) every combination of the SEA variables (S = 1 without)."""
-        return _product([v.values for v in self.sea_variables])
+        return self._grid("_sea_grid", self.sea_variables)
+
+    def _grid(self, attr, variables):
+        key = tuple((v.name, v.values.tobytes()) for v in variables)
+        cached = self.__dict__.get(attr)
+        if cached is None or cached[0] != key:
+            cached = (key, _product([v.values for v in variables]))
+            cached[1].setflags(write=False)
+            self.__dict__[attr] = cached
+        return cached[1]
 
     def sea_parameters(self, grid=None):
         """K, M_m, D_m as (S, L) arrays for the rows of the SEA grid."""
