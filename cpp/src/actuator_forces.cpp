@@ -18,6 +18,8 @@ const char* to_string(PkmStatus status) noexcept {
     case PkmStatus::actuation_singular: return "actuator matrix near singular (actuation singularity)";
     case PkmStatus::inconsistent_motion: return "the mechanism cannot follow the commanded platform motion";
     case PkmStatus::task_singular: return "task coordinates singular at this pose (b = +-90 deg)";
+    case PkmStatus::invalid_pose: return "platform orientation is not a rotation matrix";
+    case PkmStatus::non_finite_output: return "a result is not finite (overflow: inputs far outside a physical range)";
   }
   return "unknown";
 }
@@ -234,6 +236,19 @@ PkmStatus actuator_forces_impl(const PkmModel& model, PkmData& data, const PkmOp
     return data.status;
   }
   if (Order >= 2) sea_feedforward(model, data);
+  // finite or error: overflow anywhere (e.g. a snap of 1e300) surfaces here, never as a result
+  for (int i = 0; i < model.n_actuators; ++i) {
+    const double checks[4] = {data.u[i], Order >= 2 ? data.du[i] : 0.0, Order >= 2 ? data.d2u[i] : 0.0,
+                              Order >= 2 ? data.tau[i] + data.qm[i] + data.dqm[i] + data.d2qm[i] : 0.0};
+    for (int k = 0; k < 4; ++k)
+      if (!std::isfinite(checks[k])) {
+        data.status = PkmStatus::non_finite_output;
+        data.failed_joint = i;
+        data.failed_order = k;
+        data.failed_value = checks[k];
+        return data.status;
+      }
+  }
   data.warm = true;
   return PkmStatus::ok;
 }
@@ -254,7 +269,9 @@ namespace {
 template <int Order>
 PkmStatus solve_task_impl(const PkmModel& model, PkmData& data, const TaskDerivatives& x,
                           const PkmOptions& options) noexcept {
-  if (!x.allFinite()) {
+  data.failed_limb = data.failed_joint = data.failed_order = -1;
+  data.failed_value = 0.0;
+  if (!x.topRows(model.task_dof).allFinite()) {
     data.status = PkmStatus::non_finite_input;
     return data.status;
   }
@@ -282,9 +299,18 @@ PkmStatus solve_pose_sample(const PkmModel& model, PkmData& data, const Pose& C_
   data.dV_p = dV_p;
   data.d2V_p = d2V_p;
   data.d3V_p = d3V_p;
+  data.failed_limb = data.failed_joint = data.failed_order = -1;
+  data.failed_value = 0.0;
+  {
+    // a rotation to rounding: R^T R = I and det R = +1 (a scaled or reflected R is an input error)
+    const double err = (C_p.R.transpose() * C_p.R - Matrix3::Identity()).cwiseAbs().maxCoeff();
+    if (C_p.R.allFinite() && (!(err <= 1e-9) || C_p.R.determinant() < 0.0)) {
+      data.status = PkmStatus::invalid_pose;
+      data.failed_value = err;
+      return data.status;
+    }
+  }
   if (!model.twist_space_square) {
-    data.failed_limb = data.failed_joint = data.failed_order = -1;
-    data.failed_value = 0.0;
     if (!C_p.R.allFinite() || !C_p.r.allFinite() || !V_p.allFinite() || !dV_p.allFinite() || !d2V_p.allFinite() ||
         !d3V_p.allFinite()) {
       data.status = PkmStatus::non_finite_input;

@@ -20,8 +20,13 @@ bool finite(const Vector3& v) { return v.allFinite(); }
 void validate_body(const BodySpec& body, const std::string& where) {
   if (!std::isfinite(body.mass)) fail(where + ".mass", "not a finite number");
   if (body.mass < 0.0) fail(where + ".mass", "negative mass");
+  // physical ranges (docs/formats.md): beyond them products of masses, lengths and the rates of a
+  // trajectory overflow or lose all precision long before a result could mean anything
+  if (body.mass > kMaxMass) fail(where + ".mass", "above " + std::to_string(int(kMaxMass)) + " kg");
   if (!finite(body.com)) fail(where + ".com", "not finite");
+  if (body.com.cwiseAbs().maxCoeff() > kMaxLength) fail(where + ".com", "farther than 1000 m from the origin");
   if (!body.inertia.allFinite()) fail(where + ".inertia", "not finite");
+  if (body.inertia.cwiseAbs().maxCoeff() > kMaxInertia) fail(where + ".inertia", "above 1e6 kg m^2");
   const Matrix3& I = body.inertia;
   const double scale = std::max(1.0, I.cwiseAbs().maxCoeff());
   if ((I - I.transpose()).cwiseAbs().maxCoeff() > 1e-9 * scale) fail(where + ".inertia", "not symmetric");
@@ -53,6 +58,7 @@ ChainModel::ChainModel(const std::vector<JointSpec>& joints, const std::vector<B
     fail("bodies", s.str());
   }
   if (!gravity.allFinite()) fail("gravity", "not finite");
+  if (gravity.norm() > kMaxGravity) fail("gravity", "above 1000 m/s^2");
   n = static_cast<int>(joints.size());
   type.resize(n);
   Y.resize(n);
@@ -73,6 +79,8 @@ ChainModel::ChainModel(const std::vector<JointSpec>& joints, const std::vector<B
     if (norm < 1e-9) fail(where + ".axis", "zero-length axis");
     j.axis /= norm;
     if (j.type == JointType::revolute && !finite(j.point)) fail(where + ".point", "not finite");
+    if (j.type == JointType::revolute && j.point.cwiseAbs().maxCoeff() > kMaxLength)
+      fail(where + ".point", "farther than 1000 m from the origin");
     if (std::isnan(j.lower) || std::isnan(j.upper)) fail(where + ".limits", "NaN limit");
     if (j.lower > j.upper) fail(where + ".limits", "lower limit above upper limit");
     if (j.lower > 0.0 || j.upper < 0.0) fail(where + ".limits", "the home configuration (0) is outside the limits");

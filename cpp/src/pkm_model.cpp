@@ -89,6 +89,8 @@ PkmModel::PkmModel(const std::vector<LimbSpec>& limb_specs, const PlatformSpec& 
     : gravity(gravity_), platform_home(platform.home), platform_spec(platform),
       task_chain(make_task_chain(validated_home(platform.home))) {
   if (!gravity.allFinite()) fail("gravity", "not finite");
+  if (gravity.norm() > kMaxGravity) fail("gravity", "above 1000 m/s^2");
+  if (platform.home.r.cwiseAbs().maxCoeff() > kMaxLength) fail("platform.position", "farther than 1000 m from the origin");
   // task coordinates: an ordered, non-empty subset of x y z a b c
   task_axes = platform.task;
   if (task_axes.empty()) fail("platform.task", "expected at least one task coordinate of x, y, z, a, b, c");
@@ -197,11 +199,12 @@ PkmModel::PkmModel(const std::vector<LimbSpec>& limb_specs, const PlatformSpec& 
   for (int i = 0; i < n_actuators; ++i) {
     const ActuatorSpec& a = actuators[i];
     const std::string aw = "actuators[" + std::to_string(i) + "]";
-    if (!(a.stiffness > 0.0) || !std::isfinite(a.stiffness)) fail(aw + ".stiffness", "must be positive and finite");
-    if (!(a.motor_inertia > 0.0) || !std::isfinite(a.motor_inertia))
-      fail(aw + ".motor_inertia", "must be positive and finite");
-    if (!(a.motor_damping >= 0.0) || !std::isfinite(a.motor_damping))
-      fail(aw + ".motor_damping", "must be non-negative and finite");
+    // ranges: K in (0, 1e12], M_m in (0, 1e9], D_m in [0, 1e12] (docs/formats.md)
+    if (!(a.stiffness > 0.0) || !(a.stiffness <= 1e12)) fail(aw + ".stiffness", "must be positive and at most 1e12");
+    if (!(a.motor_inertia > 0.0) || !(a.motor_inertia <= 1e9))
+      fail(aw + ".motor_inertia", "must be positive and at most 1e9");
+    if (!(a.motor_damping >= 0.0) || !(a.motor_damping <= 1e12))
+      fail(aw + ".motor_damping", "must be non-negative and at most 1e12");
     stiffness[i] = a.stiffness;
     motor_inertia[i] = a.motor_inertia;
     motor_damping[i] = a.motor_damping;

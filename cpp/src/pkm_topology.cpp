@@ -85,6 +85,29 @@ MatrixX limb_momentum_map(const ChainModel& chain, const MatrixX& J_plus) {
   return map;
 }
 
+// Second-order consistency at home along the task velocity dx (dx^(2) = 0): the limb's rate
+// equation J d2q = dV_p - dJ dq must have a right-hand side in range(J). Mechanisms whose platform
+// drifts off the task coordinates at second order (3-RPS, 3-PRS: parasitic motion) fail here.
+double second_order_residual(const PkmModel& m, int l, const MatrixX& J, const MatrixX& J_plus,
+                             const Eigen::VectorXd& dx_full) {
+  ChainData task(m.task_chain);
+  const Eigen::VectorXd zero6 = Eigen::VectorXd::Zero(6);
+  forward_kinematics(m.task_chain, task, zero6);
+  terminal_jacobian(m.task_chain, task);
+  jacobian_derivatives(m.task_chain, task, dx_full, zero6, zero6, 1);
+  const Eigen::VectorXd V = task.J * dx_full;
+  const Eigen::VectorXd dV = task.dJ * dx_full;  // d/dt (J dx) with d2x = 0
+  const ChainModel& chain = m.limbs[l];
+  ChainData data(chain);
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(chain.n);
+  forward_kinematics(chain, data, zero);
+  terminal_jacobian(chain, data);
+  const Eigen::VectorXd dq = J_plus * V;
+  jacobian_derivatives(chain, data, dq, zero, zero, 1);
+  const Eigen::VectorXd rhs = dV - data.dJ * dq;
+  return (rhs - J * (J_plus * rhs)).norm() / std::max(rhs.norm() + V.squaredNorm(), 1e-300);
+}
+
 }  // namespace
 
 std::vector<Vector6> check_topology(const PkmModel& m) {
@@ -122,6 +145,22 @@ std::vector<Vector6> check_topology(const PkmModel& m) {
         fail(limb_where(m, l), s.str());
       }
     }
+    // second order, along every task direction and every pair of them
+    for (int i = 0; i < nt; ++i)
+      for (int j = i; j < nt; ++j) {
+        Eigen::VectorXd dx = Eigen::VectorXd::Zero(6);
+        dx[m.task_axes[i]] += 1.0;
+        dx[m.task_axes[j]] += 1.0;
+        const double residual = second_order_residual(m, l, J, J_plus, dx);
+        if (residual > 1e-7) {
+          std::ostringstream s;
+          s << "cannot follow a motion along task coordinates '" << kTaskNames[m.task_axes[i]] << "' and '"
+            << kTaskNames[m.task_axes[j]] << "' beyond first order at home (relative residual " << residual
+            << " of its acceleration equation): the platform would leave the task coordinates (parasitic "
+               "motion, as in 3-RPS or 3-PRS mechanisms, is not supported)";
+          fail(limb_where(m, l), s.str());
+        }
+      }
     const MatrixX limb_map = limb_momentum_map(m.limbs[l], J_plus);
     momentum.conservativeResize(momentum.rows() + limb_map.rows(), 6);
     momentum.bottomRows(limb_map.rows()) = limb_map;

@@ -62,6 +62,17 @@ std::string describe_failure(const PkmModel& model, const PkmData& d) {
       std::snprintf(buf, sizeof buf, " (b = %.6g rad)", d.failed_value);
       s += buf;
       break;
+    case PkmStatus::invalid_pose:
+      std::snprintf(buf, sizeof buf, " (|R^T R - I| = %.3g or det R < 0)", d.failed_value);
+      s += buf;
+      break;
+    case PkmStatus::non_finite_output: {
+      static const char* what[4] = {"u", "du", "d2u", "the SEA outputs (q_m, tau)"};
+      const int k = d.failed_order >= 0 && d.failed_order < 4 ? d.failed_order : 0;
+      std::snprintf(buf, sizeof buf, " (%s of actuator %d)", what[k], d.failed_joint + 1);
+      s += buf;
+      break;
+    }
     case PkmStatus::ik_not_converged:
     case PkmStatus::unreachable:
       if (d.failed_value > 0) {

@@ -349,3 +349,29 @@ def test_wrong_task_shapes_name_the_model_dimension():
         seapkm.Solver(model).solve_task_batch(np.zeros((3, 5, 3)))
     with pytest.raises(ValueError, match="x: expected shape"):
         seapkm.Solver(model)._solver.solve_task_batch(np.zeros((3, 5, 6)))
+
+
+def three_rps_spec():
+    """A 3-RPS (base revolute tangent to the base circle, actuated prismatic leg, spherical joint
+    at the platform) with task [z, a, b]: its platform also moves in x, y, c (parasitic motion),
+    but only at second order, so the first-order range check at home passes."""
+    R, r, h = 0.2, 0.1, 0.3
+    limbs = []
+    for i in range(3):
+        phi = 2 * np.pi * i / 3
+        rad, t = np.array([np.cos(phi), np.sin(phi), 0.0]), np.array([-np.sin(phi), np.cos(phi), 0.0])
+        b, p = R * rad, np.array([0.0, 0.0, h]) + r * rad
+        d = (p - b) / np.linalg.norm(p - b)
+        joints = [{"type": "revolute", "axis": t.tolist(), "point": b.tolist()},
+                  {"type": "prismatic", "axis": d.tolist(), "actuated": True}]
+        joints += [{"type": "revolute", "axis": e, "point": p.tolist()} for e in ([1, 0, 0], [0, 1, 0], [0, 0, 1])]
+        bodies = [{"mass": 0.2, "com": ((b + p) / 2).tolist(), "inertia": (1e-3 * np.eye(3)).tolist()}]
+        limbs.append({"name": f"leg{i + 1}", "joints": joints, "bodies": bodies + [{"mass": 0}] * 4})
+    return {"seapkm": 1, "limbs": limbs, "actuators": {"stiffness": [1e4] * 3, "motor_inertia": [1] * 3},
+            "platform": {"position": [0, 0, h], "mass": 1.0, "inertia": (1e-2 * np.eye(3)).tolist(),
+                         "task": ["z", "a", "b"]}}
+
+
+def test_parasitic_motion_mechanism_is_rejected_at_load():
+    msg = model_error(three_rps_spec())
+    assert "limbs[0] (leg1)" in msg and "parasitic motion" in msg and "beyond first order" in msg, msg

@@ -18,6 +18,12 @@ namespace seapkm {
 
 enum class JointType { revolute, prismatic };
 
+// Accepted physical ranges of model parameters (docs/formats.md): larger values are input errors.
+inline constexpr double kMaxMass = 1e6;      // kg
+inline constexpr double kMaxInertia = 1e6;   // kg m^2
+inline constexpr double kMaxLength = 1e3;    // m, any coordinate of a point
+inline constexpr double kMaxGravity = 1e3;   // m/s^2
+
 struct JointSpec {
   JointType type = JointType::revolute;
   Vector3 axis = Vector3::UnitZ();   // direction, world, at home (normalised by the model)

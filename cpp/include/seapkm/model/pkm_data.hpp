@@ -25,6 +25,9 @@ enum class PkmStatus {
                         // the limb's rate equations outside the range of its Jacobian), or a given
                         // platform motion leaves the model's task coordinates
   task_singular,        // the task coordinates are singular at this pose (b = +-90 deg), pose route
+  invalid_pose,         // a given platform orientation is not a rotation (orthonormal, det +1)
+  non_finite_output,    // a result overflowed (failed_joint = actuator, failed_order = 0 u, 1 du,
+                        // 2 d2u, 3 the SEA outputs): inputs far outside any physical range
 };
 
 const char* to_string(PkmStatus status) noexcept;
