@@ -219,6 +219,7 @@ def cmd_simulate(args) -> int:
     path = os.path.join(out, "tracking.csv")
     try:
         sim.to_csv(path)
+        model.save(os.path.join(out, "model.yaml"))  # so that `seapkm report DIR` can draw the simulation
     except OSError as e:
         raise UserError(f"{path}: cannot write ({e.strerror})", EXIT_OUTPUT) from None
     print(f"wrote {path}: {len(sim.t)} samples over {sim.t[-1] - sim.t[0]:.6g} s, controller {sim.controller}, "
@@ -282,7 +283,8 @@ def build_parser() -> argparse.ArgumentParser:
     c.set_defaults(func=cmd_check)
 
     r = sub.add_parser("report", help="plots and report.html from a results folder",
-                       description="Make PNG plots and a self-contained report.html from FOLDER/results.csv.",
+                       description="Make PNG plots and a self-contained report.html from FOLDER/results.csv (a "
+                       "'seapkm solve' folder), or report.html of a 'seapkm simulate' folder (tracking.csv).",
                        epilog="example: seapkm report out/rehab --model examples/models/recupera_torso.yaml")
     r.add_argument("folder")
     r.add_argument("--model", help="model file (default: FOLDER/model.yaml when present)")

@@ -200,7 +200,8 @@ def write_plots(table, model, folder: str) -> list[str]:
         fu = UNITS[kind]["force"]
         _lines(axes[2 * g], t, table.tau, f"tau ({fu})",
                "motor force tau = M_m (d2theta + d2u / K) + D_m dq_m + u" + tag(kind), idx)
-        _lines(axes[2 * g + 1], t, table.tau - table.u, f"tau - u ({fu})", "motor dynamics part tau - u" + tag(kind), idx)
+        _lines(axes[2 * g + 1], t, table.tau - table.u, f"tau - u ({fu})", "motor dynamics part tau - u" + tag(kind),
+               idx)
     paths.append(_finish(plt, fig, axes, names, folder, "tau.png"))
 
     # condition numbers, log scale: one line per limb in the limb's colour

@@ -29,7 +29,8 @@ from seapkm.io_utils import atomic_write_text
 from seapkm.pkm import TASK_NAMES, rpy_matrix
 
 __all__ = ["ResultsTable", "read_results", "report_from_folder", "write_report", "platform_poses",
-           "animation_geometry", "limb_joint_values", "limb_chains"]
+           "animation_geometry", "limb_joint_values", "limb_chains", "TrackingTable", "read_tracking",
+           "write_simulation_report"]
 
 _ASSETS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "assets")
 _PER_ACTUATOR = ("theta", "dtheta", "d2theta", "u", "du", "d2u", "qm", "dqm", "d2qm", "tau")
@@ -317,6 +318,39 @@ _TASK_COLORS = {"x": "#4C72B0", "y": "#DD8452", "z": "#55A868", "a": "#4C72B0", 
 ROTATION_NOTE = "a, b, c: rotations about the platform's x, y, z axes, R = R_home Rx(a) Ry(b) Rz(c)"
 
 
+def _animation(model, t, task, u, kinds):
+    """The animation data (frames at most ANIMATION_FPS per second of motion) and the limbs'
+    drawing specs: joint chains by the limb IK at the task coordinates, forces u per actuator on
+    one colour scale per actuator kind."""
+    from seapkm.plots import UNITS
+
+    N, n_a = len(t), u.shape[1]
+    duration = float(t[-1] - t[0])
+    n_frames = int(min(N, max(2, round(duration * ANIMATION_FPS) + 1)))
+    fi = np.unique(np.round(np.linspace(0, N - 1, n_frames)).astype(int))
+    q = limb_joint_values(model, task)[fi]  # all rows: the warm start follows the motion
+    geo = animation_geometry(model, task[fi], q)
+    force_kinds = sorted(set(kinds), key=lambda k: (k is None, str(k)))
+    ranges = {}
+    for k in force_kinds:
+        idx = [i for i in range(n_a) if kinds[i] == k]
+        ranges[str(k)] = [float(u[:, idx].min()), float(u[:, idx].max())]
+    anim = {
+        "t": _round(t[fi], 6),
+        "chains": [_round(c["points"], 6) for c in geo["chains"]],
+        "platform": _round(geo["platform"], 6), "origin": _round(geo["origin"], 6),
+        "axes": _round(geo["axes"], 4), "force": _round(u[fi], 4),
+        "force_kind": [str(k) for k in kinds],
+        "force_units": {str(k): UNITS[k]["force"] for k in force_kinds},
+        "force_ranges": ranges,
+        "view": "top" if model.is_planar else "3d",
+    }
+    lcolors = limb_colors(model)
+    limbs = [{"name": model.limb_names[l], "color": lcolors[l], "joints": c["joints"]}
+             for l, c in enumerate(geo["chains"])]
+    return anim, limbs
+
+
 def _report_data(table, model, trajectory_note=""):
     from seapkm.plots import UNITS, actuator_color, kind_groups
 
@@ -328,29 +362,8 @@ def _report_data(table, model, trajectory_note=""):
     kinds = [k if k in UNITS else None for k in types]
     groups = kind_groups(types)
 
-    # animation frames: at most ANIMATION_FPS per second of trajectory
     duration = float(t[-1] - t[0])
-    n_frames = int(min(N, max(2, round(duration * ANIMATION_FPS) + 1)))
-    fi = np.unique(np.round(np.linspace(0, N - 1, n_frames)).astype(int))
-    q = limb_joint_values(model, table.task)[fi]  # all rows: the warm start follows the motion
-    geo = animation_geometry(model, table.task[fi], q)
-    force_kinds = sorted({k for k in kinds}, key=lambda k: (k is None, str(k)))
-    ranges = {}
-    for k in force_kinds:
-        idx = [i for i in range(n_a) if kinds[i] == k]
-        ranges[str(k)] = [float(table.u[:, idx].min()), float(table.u[:, idx].max())]
-    anim = {
-        "t": _round(t[fi], 6),
-        "chains": [_round(c["points"], 6) for c in geo["chains"]],
-        "platform": _round(geo["platform"], 6), "origin": _round(geo["origin"], 6),
-        "axes": _round(geo["axes"], 4), "force": _round(table.u[fi], 4),
-        "force_kind": [str(k) for k in kinds],
-        "force_units": {str(k): UNITS[k]["force"] for k in force_kinds},
-        "force_ranges": ranges,
-        "view": "top" if model.is_planar else "3d",
-    }
-    limbs = [{"name": model.limb_names[l], "color": lcolors[l], "joints": c["joints"]}
-             for l, c in enumerate(geo["chains"])]
+    anim, limbs = _animation(model, t, table.task, table.u, kinds)
 
     # time plots: every k-th sample plus the last one
     step = max(1, math.ceil(N / PLOT_POINTS))
@@ -390,15 +403,17 @@ def _report_data(table, model, trajectory_note=""):
                                      "y": _round(table.actuation_condition[pi])}]})
     trans = [j for j, n in enumerate(table.task_names) if n in "xyz"]
     rot = [j for j, n in enumerate(table.task_names) if n in "abc"]
+
+    def task_series(cols):
+        return [{"name": table.task_names[j], "color": _TASK_COLORS[table.task_names[j]],
+                 "y": _round(table.task[pi, j])} for j in cols]
+
     if trans:
-        plots.append({"id": "task_pos", "title": "Platform translation " + ", ".join(table.task_names[j] for j in trans),
-                      "unit": "m", "series": [{"name": table.task_names[j], "color": _TASK_COLORS[table.task_names[j]],
-                                                "y": _round(table.task[pi, j])} for j in trans]})
+        title = "Platform translation " + ", ".join(table.task_names[j] for j in trans)
+        plots.append({"id": "task_pos", "title": title, "unit": "m", "series": task_series(trans)})
     if rot:
         plots.append({"id": "task_rot", "title": "Platform rotation " + ", ".join(table.task_names[j] for j in rot),
-                      "unit": "rad", "note": ROTATION_NOTE,
-                      "series": [{"name": table.task_names[j], "color": _TASK_COLORS[table.task_names[j]],
-                                  "y": _round(table.task[pi, j])} for j in rot]})
+                      "unit": "rad", "note": ROTATION_NOTE, "series": task_series(rot)})
     rows = []
     for label, value, unit in _summary_rows(table):
         label = label.replace("|q_m - theta|", "|q_m\u00a0−\u00a0θ|")  # no break inside the formula
@@ -430,10 +445,143 @@ def _report_data(table, model, trajectory_note=""):
         "names": table.names, "colors": colors, "limbs": limbs, "anim": anim,
         "plot_t": _round(t[pi], 6), "plots": plots,
         "summary": [{"label": a, "value": float(f"{b:.5g}"), "unit": c} for a, b, c in rows],
-        "per_actuator": {"columns": ["θ range", "peak |u|", "peak |du|", "peak |d2u|", "peak |τ|", "peak |q_m − θ|"],
-                         "rows": per_actuator},
+        "per_actuator": {"columns": ["θ range", "peak |u|", "peak |du|", "peak |d2u|", "peak |τ|",
+                                     "peak |q_m − θ|"], "rows": per_actuator},
         "model_summary": model.summary(),
     }
+
+
+class TrackingTable:
+    """The columns of a ``seapkm simulate`` tracking.csv (docs/simulation.md) as arrays: ``t``;
+    ``pos_err`` (m), ``rot_err`` (rad); ``task``, ``task_rate``, ``task_ref`` (N, delta) the plant's
+    task coordinates, their rates and the reference's (the model's names); per actuator (N, n_a)
+    ``qm``, ``dqm``, ``tau``, ``u``."""
+
+    def __init__(self, columns: dict, model, path: str = "tracking.csv"):
+        n_a = model.n_actuators
+        need = ["t", "pos_err", "rot_err", *model.task, *[f"{n}_ref" for n in model.task]]
+        need += [f"{k}_{i}" for k in ("qm", "dqm", "tau", "u") for i in range(1, n_a + 1)]
+        missing = [c for c in need if c not in columns]
+        if missing:
+            raise ValueError(f"{path}: missing column(s) {', '.join(missing[:6])}{' ...' if len(missing) > 6 else ''} "
+                             f"for the model {model.name!r} (docs/simulation.md)")
+        if f"qm_{n_a + 1}" in columns:
+            raise ValueError(f"{path}: more actuators in the file than the {n_a} of the model {model.name!r}")
+        self.path, self.model, self.model_name = path, model, model.name
+        self.t = columns["t"]
+        self.pos_err, self.rot_err = columns["pos_err"], columns["rot_err"]
+        self.task_names = list(model.task)
+        self.task = np.column_stack([columns[n] for n in model.task])
+        self.task_ref = np.column_stack([columns[f"{n}_ref"] for n in model.task])
+        for k in ("qm", "dqm", "tau", "u"):
+            setattr(self, k, np.column_stack([columns[f"{k}_{i}"] for i in range(1, n_a + 1)]))
+        self.n_actuators, self.n_limbs = n_a, model.n_limbs
+        self.names, self.actuated_types = list(model.actuator_names), list(model.actuated_types)
+
+
+def read_tracking(path: str, model) -> TrackingTable:
+    """Read a tracking.csv written by ``seapkm simulate``."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            names = f.readline().strip().split(",")
+            data = np.loadtxt(f, delimiter=",", ndmin=2)
+    except OSError as e:
+        raise ValueError(f"{path}: cannot read the tracking file ({e.strerror})") from None
+    except ValueError as e:
+        raise ValueError(f"{path}: not a table of numbers ({e})") from None
+    if data.shape[0] < 2:
+        raise ValueError(f"{path}: expected at least 2 samples, got {data.shape[0]}")
+    if data.shape[1] != len(names):
+        raise ValueError(f"{path}: {len(names)} column names but {data.shape[1]} values per line")
+    if not np.all(np.isfinite(data)):
+        raise ValueError(f"{path}: non-finite value in sample {int(np.argwhere(~np.isfinite(data))[0][0])}")
+    return TrackingTable({n: data[:, k] for k, n in enumerate(names)}, model, path)
+
+
+def _simulation_data(sim, model, note=""):
+    """report.html data of a closed-loop simulation: the simulated mechanism, tracking errors,
+    the plant's task coordinates against the reference, spring forces u, motor forces tau and
+    motor coordinates q_m (same page as a solve report)."""
+    from seapkm.plots import UNITS, actuator_color, kind_groups
+
+    t, N, n_a = sim.t, len(sim.t), sim.n_actuators
+    colors = [actuator_color(i) for i in range(n_a)]
+    kinds = [k if k in UNITS else None for k in sim.actuated_types]
+    groups = kind_groups(sim.actuated_types)
+    duration = float(t[-1] - t[0])
+    anim, limbs = _animation(model, t, sim.task, sim.u, kinds)
+    step = max(1, math.ceil(N / PLOT_POINTS))
+    pi = np.unique(np.concatenate([np.arange(0, N, step), [N - 1]]))
+
+    def per_kind(pid, title, values, unit_key):
+        out = []
+        for kind, idx in groups:
+            out.append({"id": pid if len(groups) == 1 else f"{pid}_{kind}",
+                        "title": title + (f" — {kind} joints" if len(groups) > 1 else ""),
+                        "unit": UNITS[kind][unit_key],
+                        "series": [{"name": sim.names[i], "color": colors[i], "y": _round(values[pi, i])}
+                                   for i in idx]})
+        return out
+
+    rot = any(n in "abc" for n in sim.task_names)  # else the orientation is fixed: no error to show
+    plots = [{"id": "pos_err", "title": "Position error |r − r_d|", "unit": "m",
+              "series": [{"name": "position error", "color": "#0b6bcb", "y": _round(sim.pos_err[pi])}]}]
+    if rot:
+        plots.append({"id": "rot_err", "title": "Orientation error (angle of R_dᵀ R)", "unit": "rad",
+                      "series": [{"name": "orientation error", "color": "#b8336a", "y": _round(sim.rot_err[pi])}]})
+    for j, n in enumerate(sim.task_names):
+        c = _TASK_COLORS[n]
+        plots.append({"id": f"task_{n}", "title": f"Task coordinate {n}: plant and reference",
+                      "unit": "m" if n in "xyz" else "rad", "note": ROTATION_NOTE if n in "abc" else None,
+                      "series": [{"name": n, "color": c, "y": _round(sim.task[pi, j])},
+                                 {"name": f"{n} reference", "color": "#222222", "dash": True,
+                                  "y": _round(sim.task_ref[pi, j])}]})
+    plots += per_kind("u", "Spring force u = K (q_m − θ)", sim.u, "force")
+    plots += per_kind("tau", "Motor force τ (controller output)", sim.tau, "force")
+    plots += per_kind("qm", "Motor coordinate q_m (joint side)", sim.qm, "pos")
+    plots += per_kind("dqm", "Motor rate dq_m", sim.dqm, "vel")
+    for p in plots:
+        if p.get("note") is None:
+            p.pop("note", None)
+    summary = [("max position error", float(sim.pos_err.max()), "m"),
+               ("final position error", float(sim.pos_err[-1]), "m")]
+    if rot:
+        summary[1:1] = [("max orientation error", float(sim.rot_err.max()), "rad")]
+        summary.append(("final orientation error", float(sim.rot_err[-1]), "rad"))
+    for kind, idx in groups:
+        tag = f" ({kind})" if len(groups) > 1 else ""
+        summary += [(f"peak |u|{tag}", float(np.abs(sim.u[:, idx]).max()), UNITS[kind]["force"]),
+                    (f"peak |τ|{tag}", float(np.abs(sim.tau[:, idx]).max()), UNITS[kind]["force"])]
+    rows = []
+    for i, (l, k) in enumerate(model.actuators):
+        U = UNITS[kinds[i]]
+        rows.append({"name": sim.names[i], "color": colors[i],
+                     "joint": f"{model.limb_names[l]} joint {k} ({kinds[i] or '?'})",
+                     "cells": [[f"{float(sim.qm[:, i].min()):.4g} … {float(sim.qm[:, i].max()):.4g}", U["pos"]],
+                               [float(f"{np.abs(sim.u[:, i]).max():.4g}"), U["force"]],
+                               [float(f"{np.abs(sim.tau[:, i]).max():.4g}"), U["force"]],
+                               [float(f"{np.abs(sim.dqm[:, i]).max():.4g}"), U["vel"]]]})
+    task_desc = ", ".join(f"{n} ({'m' if n in 'xyz' else 'rad'})" for n in sim.task_names)
+    return {
+        "title": f"{model.name} · simulation",
+        "meta": {"model": model.name, "samples": N, "duration": duration,
+                 "rate": (N - 1) / duration if duration > 0 else 0.0, "actuators": n_a, "limbs": model.n_limbs,
+                 "task": sim.task_names, "task_note": f"closed-loop simulation (seapkm simulate); task coordinates "
+                 f"{task_desc}" + (f"; {ROTATION_NOTE}" if rot else ""),
+                 "generated": _dt.datetime.now().strftime("%Y-%m-%d %H:%M"), "note": note},
+        "names": sim.names, "colors": colors, "limbs": limbs, "anim": anim,
+        "plot_t": _round(t[pi], 6), "plots": plots,
+        "summary": [{"label": a, "value": float(f"{b:.5g}"), "unit": c} for a, b, c in summary],
+        "per_actuator": {"columns": ["q_m range", "peak |u|", "peak |τ|", "peak |dq_m|"], "rows": rows},
+        "model_summary": model.summary(),
+    }
+
+
+def write_simulation_report(folder: str, sim: TrackingTable, model, note: str = "") -> list[str]:
+    """report.html of a simulation folder (tracking.csv); returns the written path."""
+    html_path = os.path.join(folder, "report.html")
+    atomic_write_text(html_path, render_html(_simulation_data(sim, model, note)))
+    return [html_path]
 
 
 def _asset(name: str) -> str:
@@ -484,7 +632,8 @@ def write_report(folder: str, table: ResultsTable, model, png: bool = True, note
 
 
 def report_from_folder(folder: str, model_path: str | None = None) -> int:
-    """`seapkm report FOLDER [--model MODEL]`: plots and report.html from FOLDER/results.csv.
+    """`seapkm report FOLDER [--model MODEL]`: plots and report.html from FOLDER/results.csv, or,
+    in a folder of `seapkm simulate` (tracking.csv, no results.csv), report.html of the simulation.
 
     The model defaults to FOLDER/model.yaml. Returns the exit code; user mistakes are raised as
     seapkm.cli.UserError (one line, exit code 2 for bad input, 3 for unwritable output).
@@ -495,19 +644,28 @@ def report_from_folder(folder: str, model_path: str | None = None) -> int:
     if not os.path.isdir(folder):
         raise UserError(f"{folder}: no such results folder", EXIT_INPUT)
     csv_path = os.path.join(folder, "results.csv")
-    if not os.path.isfile(csv_path):
-        raise UserError(f"{csv_path}: no results file (make one with 'seapkm solve MODEL TRAJ --out {folder}')")
+    tracking_path = os.path.join(folder, "tracking.csv")
+    simulation = not os.path.isfile(csv_path) and os.path.isfile(tracking_path)
+    if not os.path.isfile(csv_path) and not simulation:
+        raise UserError(f"{csv_path}: no results file (make one with 'seapkm solve MODEL TRAJ --out {folder}', "
+                        f"or a tracking.csv with 'seapkm simulate')")
     if model_path is None:
         model_path = os.path.join(folder, "model.yaml")
         if not os.path.isfile(model_path):
             raise UserError(f"{folder}: no model.yaml in the results folder; pass the model with --model MODEL")
     model = load_model(model_path)  # ModelError: reported by the CLI as bad input
     try:
-        table = read_results(csv_path, model)
+        if simulation:
+            sim = read_tracking(tracking_path, model)
+        else:
+            table = read_results(csv_path, model)
     except ValueError as e:
         raise UserError(str(e), EXIT_INPUT) from None
     try:
-        paths = write_report(folder, table, model)
+        if simulation:
+            paths = write_simulation_report(folder, sim, model, note="tracking.csv")
+        else:
+            paths = write_report(folder, table, model)
     except OSError as e:
         raise UserError(f"{folder}: cannot write the report ({e.strerror})", EXIT_OUTPUT) from None
     for p in paths:

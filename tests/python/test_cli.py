@@ -297,7 +297,8 @@ def test_every_example_checks_solves_reports_and_exports(tmp_path, capsys, name,
     assert code == EXIT_OK, err
     assert model.summary() in out and "trajectory OK" in out
     for label in model.actuator_names:
-        assert re.search(rf"^  {re.escape(label)}\s*: actuated coordinate in \[.*\] (m|rad), limit margin", out, re.M), label
+        line = rf"^  {re.escape(label)}\s*: actuated coordinate in \[.*\] (m|rad), limit margin"
+        assert re.search(line, out, re.M), label
 
     out_dir = tmp_path / "out"
     code, out, err = _run(capsys, "solve", model_path, traj_path, "--out", out_dir)
@@ -336,8 +337,8 @@ def test_check_and_solve_name_each_actuator_of_a_mixed_model(tmp_path, capsys):
     code, out, err = _run(capsys, "check", model_path, traj)
     assert code == EXIT_OK, err
     assert re.search(r"^  slider\.j0\s*: actuated coordinate in \[.*\] m, limit margin [0-9.e-]+ m$", out, re.M), out
-    assert re.search(r"^  limb2\s*: actuated coordinate in \[.*\] rad, limit margin [0-9.e-]+ rad, worst condition", out,
-                     re.M), out
+    assert re.search(r"^  limb2\s*: actuated coordinate in \[.*\] rad, limit margin [0-9.e-]+ rad, worst condition",
+                     out, re.M), out
     assert re.search(r"^  slider\s*: 2 actuators, worst condition number", out, re.M)
     assert re.search(r"^  limb3\s*: passive limb, worst condition number", out, re.M)
     code, out, err = _run(capsys, "solve", model_path, traj, "--out", tmp_path / "out")
@@ -361,3 +362,30 @@ def test_solve_into_a_closed_pipe_exits_quietly(tmp_path):
     assert p.wait(timeout=60) == 141, err
     assert err == ""
     assert (tmp_path / "out" / "results.csv").is_file()
+
+
+def test_report_of_a_simulation_folder(tmp_path, capsys):
+    # `seapkm simulate` keeps the model beside tracking.csv; `seapkm report DIR` then draws the
+    # simulated mechanism with its tracking errors, spring and motor forces (issue 14)
+    import json
+
+    model_path, traj_path = example_paths("planar_3rrr", "planar_3rrr_circle")
+    out = tmp_path / "sim"
+    code, _, err = _run(capsys, "simulate", model_path, traj_path, "--duration", "0.3", "--rate", "100",
+                        "--controller", "flatness", "--offset", "0.002", "0", "0.01", "--out", out)
+    assert code == EXIT_OK, err
+    assert (out / "model.yaml").is_file() and not (out / "results.csv").exists()
+    code, stdout, err = _run(capsys, "report", out)
+    assert code == EXIT_OK, err
+    html = (out / "report.html").read_text()
+    data = json.loads(re.search(r'<script id="report-data" type="application/json">(.*?)</script>', html,
+                                re.S).group(1))
+    ids = [p["id"] for p in data["plots"]]
+    assert {"pos_err", "rot_err", "task_x", "task_c", "u", "tau", "qm"} <= set(ids), ids
+    tracking = np.loadtxt(out / "tracking.csv", delimiter=",", skiprows=1)
+    assert data["summary"][0]["label"] == "max position error"
+    assert abs(data["summary"][0]["value"] - tracking[:, 1].max()) <= 1e-4 * tracking[:, 1].max()
+    assert len(data["anim"]["chains"]) == 3 and data["anim"]["view"] == "top"
+    # an offset of the wrong length names the model's task coordinates
+    code, _, err = _run(capsys, "simulate", model_path, traj_path, "--offset", "0", "0", "--out", out)
+    assert code == EXIT_INPUT and "[x, y, c]" in _one_line_error(err, "simulate")

@@ -262,7 +262,8 @@ def test_any_model_writes_non_blank_plots_and_a_report(any_model):
         if name in ("ik.png", "forces.png"):
             assert img.shape[0] > 900, name  # two axes groups: prismatic and revolute
     html = open(paths[-1], encoding="utf-8").read()
-    data = json.loads(re.search(r'<script id="report-data" type="application/json">(.*?)</script>', html, re.S).group(1))
+    data = json.loads(re.search(r'<script id="report-data" type="application/json">(.*?)</script>', html,
+                                re.S).group(1))
     anim = data["anim"]
     assert len(anim["chains"]) == model.n_limbs == len(data["limbs"])
     assert len(anim["force"][0]) == model.n_actuators == len(data["names"])

@@ -221,3 +221,26 @@ def test_example_report_view_and_plots(example_page):
         assert part.size > 0 and part.std() > 0.02, k
     assert pg.locator("#per-actuator tr").count() == 1 + model.n_actuators
     assert pg.console_errors == []
+
+
+def test_simulation_report_draws_the_simulated_mechanism(browser, tmp_path):
+    # the report of a `seapkm simulate` folder (tracking.csv + model.yaml) uses the same page
+    from seapkm.report import limb_colors, read_tracking, write_simulation_report
+    from seapkm.simulate import simulate
+
+    model_path, traj_path = example_paths("five_bar", "five_bar_circle")
+    model = seapkm.load_model(model_path)
+    sim = simulate(model, seapkm.load_trajectory(traj_path), "flatness", duration=0.3, rate=100,
+                   offset=[0.002, 0.0])
+    sim.to_csv(str(tmp_path / "tracking.csv"))
+    path = write_simulation_report(str(tmp_path), read_tracking(str(tmp_path / "tracking.csv"), model), model)[0]
+    pg = _open(browser, path)
+    try:
+        pg.evaluate("window.seapkmReport.play(false)")
+        img = _pixels(pg.locator("#scene").screenshot())[:, :-170]
+        for color in limb_colors(model):
+            assert (np.linalg.norm(img - _hex_rgb(color), axis=-1) < 0.04).sum() > 150, color
+        assert pg.locator("canvas[data-plot]").count() >= 6
+        assert pg.console_errors == []
+    finally:
+        pg.context.close()
