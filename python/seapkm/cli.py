@@ -25,6 +25,8 @@ EPILOG = textwrap.dedent("""\
       seapkm solve examples/models/recupera_torso.yaml examples/trajectories/torso_rehab.yaml --out out/rehab
       seapkm report out/rehab --model examples/models/recupera_torso.yaml   # plots and report.html
       seapkm report out/demo                         # a folder holding model.yaml needs no --model
+      seapkm solve examples/models/planar_3rrr.yaml examples/trajectories/planar_3rrr_circle.yaml --out out/3rrr
+      seapkm report out/3rrr                         # any PKM: planar, Delta, redundant (examples/models)
       seapkm solve MODEL TRAJ --out DIR --max-condition 1e4   # fail on samples near a singularity
 
     files: docs/formats.md describes the model, trajectory and results formats.

@@ -328,7 +328,13 @@ def _animation(model, t, task, u, kinds):
     duration = float(t[-1] - t[0])
     n_frames = int(min(N, max(2, round(duration * ANIMATION_FPS) + 1)))
     fi = np.unique(np.round(np.linspace(0, N - 1, n_frames)).astype(int))
-    q = limb_joint_values(model, task)[fi]  # all rows: the warm start follows the motion
+    from seapkm.solve import SolveError
+
+    try:
+        q = limb_joint_values(model, task)[fi]  # all rows: the warm start follows the motion
+    except SolveError as e:
+        raise SolveError(f"3D view: cannot rebuild the joint positions of the model {model.name!r} from the task "
+                         f"coordinates of the file ({e}); is it the model the file was solved with?") from None
     geo = animation_geometry(model, task[fi], q)
     force_kinds = sorted(set(kinds), key=lambda k: (k is None, str(k)))
     ranges = {}
