@@ -69,7 +69,8 @@ def _solves_per_s(study, sea, workers, n_tasks):
     motions = [study.motions[k % len(study.motions)].trajectory for k in range(n_tasks)]
     with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address="127.0.0.1:0",
                       silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
-        warm = [client.submit(solve_task, spec, motions[k], study.solver, K, M, D, pure=False) for k in range(workers * 2)]
+        warm = [client.submit(solve_task, spec, motions[k], study.solver, K, M, D, pure=False)
+                for k in range(workers * 2)]
         wait(warm)
         t0 = time.perf_counter()
         futs = [client.submit(solve_task, spec, m, study.solver, K, M, D, pure=False) for m in motions]

@@ -73,7 +73,8 @@ def main(argv):
                                                       f"turned {90 * quarter} deg about z"))
     mocap = {"seapkm": 1, "kind": "samples", "file": os.path.relpath(os.path.join(TRAJ, "torso_mocap.csv"), folder),
              "rate": 500, "duration": 3.9, "cutoff": 2.0}
-    written.append(write(folder, "mocap", mocap, "the motion-capture recording (as examples/trajectories/torso_mocap.yaml)"))
+    written.append(write(folder, "mocap", mocap,
+                         "the motion-capture recording (as examples/trajectories/torso_mocap.yaml)"))
     print(f"wrote {len(written)} motions to {folder}")
 
 

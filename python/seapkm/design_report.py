@@ -299,7 +299,8 @@ def _report_data(study, T, stats, figures):
         "closed_loop_settings": None if study.closed_loop is None else {
             **study.closed_loop.settings(), "max_error": None if study.closed_loop.max_error is None else
             [_num(x) for x in study.closed_loop.max_error]},
-        "figures": [{"title": t, "src": _data_uri(p), "caption": c, "file": os.path.basename(p)} for t, p, c in figures],
+        "figures": [{"title": t, "src": _data_uri(p), "caption": c, "file": os.path.basename(p)}
+                    for t, p, c in figures],
     }
 
 

@@ -94,7 +94,8 @@ def print_design_summary(run: DesignRun, file=None) -> None:
     print(f"study {s.name!r}: {n} designs x {len(s.motions)} motions; {st.tasks_run} of {st.tasks_total} solves "
           f"run ({st.tasks_skipped} already in the results) in {st.seconds:.1f} s"
           + (f" on {st.workers} worker{'s' if st.workers > 1 else ''}" if st.workers else ""), file=file)
-    print(f"  feasible designs: {int(T.feasible.sum())} of {n}; Pareto front ({', '.join(f'{o} {x}' for o, x in s.objectives)}): "
+    objectives = ", ".join(f"{o} {x}" for o, x in s.objectives)
+    print(f"  feasible designs: {int(T.feasible.sum())} of {n}; Pareto front ({objectives}): "
           f"{int(T.pareto.sum())} designs", file=file)
     lim = T.limiting[~T.feasible]
     if len(lim):
@@ -163,9 +164,9 @@ def add_design_parser(sub) -> None:
                        "(docs/design.md).",
                        epilog="examples:\n"
                               "  seapkm design examples/studies/torso_springs.yaml --out out/design\n"
-                              "  seapkm design STUDY --out DIR --workers 4                        # local cluster, 4 processes\n"
-                              "  seapkm design STUDY --out DIR --scheduler tcp://127.0.0.1:8786   # a running dask scheduler\n"
-                              "  seapkm design STUDY more_motions/ extra.yaml --out DIR           # more motions\n"
+                              "  seapkm design STUDY --out DIR --workers 4          # local cluster, 4 processes\n"
+                              "  seapkm design STUDY --out DIR --scheduler tcp://127.0.0.1:8786   # a dask scheduler\n"
+                              "  seapkm design STUDY more_motions/ extra.yaml --out DIR   # more motions\n"
                               "rerun the same command after an interruption: only what is missing is computed.",
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("study", metavar="STUDY", help="study file (YAML, docs/design.md)")

@@ -117,7 +117,8 @@ class Cluster:
     def _spawn(self, name, argv):
         log = open(os.path.join(self.root, f"{name}.log"), "w")
         self.logs.append(log)
-        p = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=os.environ.copy())
+        p = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                             env=os.environ.copy())
         self.procs.append(p)
         return p
 

@@ -30,8 +30,9 @@ def _rel(a, b):
 
 def _designs(L, rng):
     """(S, L) K, M_m, D_m: uniform, per actuator random over decades, extreme values."""
-    K = [np.full(L, 6e4), 10 ** rng.uniform(3, 6, L), np.array([1e2, 1e7, 3e4, 5e4, 1e3, 2e5][:L] + [4e4] * max(0, L - 6))]
-    M = [np.full(L, 43.0), 10 ** rng.uniform(0, 2.5, L), np.array([1e-3, 500, 43, 1, 80, 20][:L] + [10] * max(0, L - 6))]
+    pad = max(0, L - 6)
+    K = [np.full(L, 6e4), 10 ** rng.uniform(3, 6, L), np.array([1e2, 1e7, 3e4, 5e4, 1e3, 2e5][:L] + [4e4] * pad)]
+    M = [np.full(L, 43.0), 10 ** rng.uniform(0, 2.5, L), np.array([1e-3, 500, 43, 1, 80, 20][:L] + [10] * pad)]
     D = [np.zeros(L), rng.uniform(0, 200, L), np.array([0, 1e3, 25, 0, 5, 50][:L] + [1] * max(0, L - 6))]
     return np.array(K), np.array(M), np.array(D)
 

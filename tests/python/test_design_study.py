@@ -225,7 +225,8 @@ def test_study_errors_are_value_errors_naming_the_file(folder):
 
 
 def test_a_model_or_trajectory_file_instead_of_a_study(folder, capsys):
-    for path, what in ((TORSO_MODEL, "this is a model file"), (str(folder / "motions" / "a.yaml"), "this is a trajectory file")):
+    for path, what in ((TORSO_MODEL, "this is a model file"),
+                       (str(folder / "motions" / "a.yaml"), "this is a trajectory file")):
         code = main(["design", path, "--out", str(folder / "out")])
         _, err = capsys.readouterr()
         assert code == EXIT_INPUT and len(err.strip().splitlines()) == 1 and what in err, err
