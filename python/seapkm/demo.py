@@ -49,29 +49,33 @@ OFFSET = (0.002, -0.001, 0.001, 0.01, -0.01, 0.005)
 
 
 def controller_comparison(model, traj, png_path: str):
-    """Simulate the four controllers and plot their tracking errors; returns a report figure."""
+    """Simulate the four controllers and plot their tracking errors (png_path); returns the
+    report card of interactive plots of the same runs (seapkm.report.tracking_card)."""
+    from seapkm.report import tracking_card
     from seapkm.simulate import plot_tracking, scaled_model, simulate
 
     plant = scaled_model(model, MASS_SCALE)
+    offset = [OFFSET["xyzabc".index(n)] for n in model.task]
     runs = {
         "sea-feedforward (exact model)": simulate(model, traj, "sea-feedforward", duration=COMPARISON_SECONDS,
                                                   rate=100),
         "rigid-feedforward (exact model)": simulate(model, traj, "rigid-feedforward", duration=COMPARISON_SECONDS,
                                                     rate=100),
-        "pd (5 % mass error, offset)": simulate(model, traj, "pd", plant_model=plant, offset=OFFSET,
+        "pd (5 % mass error, offset)": simulate(model, traj, "pd", plant_model=plant, offset=offset,
                                                 duration=COMPARISON_SECONDS, rate=100),
-        "flatness (5 % mass error, offset)": simulate(model, traj, "flatness", plant_model=plant, offset=OFFSET,
+        "flatness (5 % mass error, offset)": simulate(model, traj, "flatness", plant_model=plant, offset=offset,
                                                       duration=COMPARISON_SECONDS, rate=100),
     }
     plot_tracking(runs, png_path, title=f"platform tracking error, first {COMPARISON_SECONDS:g} s")
     for label, sim in runs.items():
         print(f"  {label:<36} max position error {sim.pos_err.max():.3g} m, "
               f"orientation {sim.rot_err.max():.3g} rad")
-    caption = ("Closed-loop simulation of the SEA-driven platform (seapkm simulate). With the exact model and "
-               "initial state, the SEA feed-forward tracks to integrator tolerance while the rigid feed-forward, "
-               "which ignores the springs, lags and oscillates; the feedback laws recover from a 5 % mass error "
-               "and an initial offset.")
-    return ("Controllers: tracking error", png_path, caption)
+    caption = ("Closed-loop simulation of the SEA-driven platform (seapkm simulate), the first "
+               f"{COMPARISON_SECONDS:g} s: the feed-forward laws alone are open-loop unstable, so a longer run "
+               "only shows them drifting off. With the exact model and initial state, the SEA feed-forward tracks "
+               "to integrator tolerance while the rigid feed-forward, which ignores the springs, lags and "
+               "oscillates; the feedback laws recover from a 5 % mass error and an initial offset.")
+    return tracking_card(runs, "Controllers: tracking error", caption, task=model.task)
 
 
 def run_demo(out_dir: str, compare_controllers: bool = True) -> int:
@@ -104,15 +108,17 @@ def run_demo(out_dir: str, compare_controllers: bool = True) -> int:
         tmp = os.path.join(out, ".model.yaml.tmp")
         shutil.copyfile(model_path, tmp)
         os.replace(tmp, os.path.join(out, "model.yaml"))
-        figures = []
+        cards, extra_paths = [], []
         if compare_controllers:
             print("simulating the SEA-driven platform under four controllers ...", flush=True)
-            figures.append(controller_comparison(model, traj, os.path.join(out, "tracking.png")))
+            png = os.path.join(out, "tracking.png")
+            cards.append(controller_comparison(model, traj, png))
+            extra_paths.append(png)
         print("writing the plots and report.html ...", flush=True)
         table = read_results(csv_path, model)
         table.seconds_per_sample = results.seconds_per_sample
-        paths = write_report(out, table, model, note=f"{os.path.basename(traj_path)}", figures=figures)
-        paths += [f[1] for f in figures]
+        paths = write_report(out, table, model, note=f"{os.path.basename(traj_path)}", cards=cards)
+        paths += extra_paths
     except OSError as e:
         raise UserError(f"{out}: cannot write the results ({e.strerror})", EXIT_OUTPUT) from None
     elapsed = time.perf_counter() - start

@@ -621,19 +621,44 @@ def render_html(data: dict, extra_sections: str = "") -> str:
                 .replace("/*__SCRIPT__*/", _asset("report.js")))
 
 
+def tracking_card(runs: dict, title: str, caption: str = "", task=None) -> dict:
+    """An extra report card of interactive plots comparing simulated runs (e.g. one per
+    controller): position error and, when the task has rotations, orientation error, log scale,
+    each run on its own times. runs: label -> seapkm.simulate.Simulation."""
+    palette = ("#0b6bcb", "#d1495b", "#2a9d8f", "#7b4fa0", "#e9a23b", "#444444")
+    runs = list(runs.items())
+    t_end = max(float(sim.t[-1]) for _, sim in runs)
+    t_start = min(float(sim.t[0]) for _, sim in runs)
+    rot = task is None or any(n in "abc" for n in task)
+
+    def plot(pid, ptitle, key, unit):
+        return {"id": pid, "title": ptitle, "unit": unit, "log": True, "t_range": [t_start, t_end],
+                "series": [{"name": label, "color": palette[k % len(palette)], "t": _round(sim.t, 6),
+                            "y": _round(np.maximum(getattr(sim, key), 0.0), 4)}
+                           for k, (label, sim) in enumerate(runs)]}
+
+    plots = [plot("track_pos", "Position error |r − r_d|", "pos_err", "m")]
+    if rot:
+        plots.append(plot("track_rot", "Orientation error (angle of R_dᵀ R)", "rot_err", "rad"))
+    return {"title": title, "hint": "log scale · hover for values · a run that loses tracking ends early",
+            "caption": caption, "plots": plots}
+
+
 def write_report(folder: str, table: ResultsTable, model, png: bool = True, note: str = "",
-                 figures=()) -> list[str]:
+                 figures=(), cards=()) -> list[str]:
     """Write the PNG plots and report.html into folder; returns the written paths.
 
-    figures: extra (title, png_path, caption) cards embedded in the report (e.g. the controller
-    comparison of the demo).
+    figures: extra (title, png_path, caption) cards with a PNG embedded; cards: extra cards of
+    interactive plots (e.g. :func:`tracking_card`, the controller comparison of the demo).
     """
     from seapkm.plots import write_plots
 
     paths = write_plots(table, model, folder) if png else []
     html_path = os.path.join(folder, "report.html")
     extra = "".join(figure_section(*f) for f in figures)
-    atomic_write_text(html_path, render_html(_report_data(table, model, note), extra))
+    data = _report_data(table, model, note)
+    data["cards"] = list(cards)
+    atomic_write_text(html_path, render_html(data, extra))
     return paths + [html_path]
 
 

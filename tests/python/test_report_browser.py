@@ -35,9 +35,19 @@ playwright_api = pytest.importorskip("playwright.sync_api", reason="playwright (
 def report_path(tmp_path_factory):
     """A report of the torso model along the shipped-style point-to-point motion."""
     folder = str(tmp_path_factory.mktemp("browser"))
+    from types import SimpleNamespace
+
+    from seapkm.report import tracking_card
+
     model = torso_model()
     seapkm.solve(model, torso_point_to_point()).to_csv(os.path.join(folder, "results.csv"))
-    write_report(folder, read_results(os.path.join(folder, "results.csv"), model), model, png=False)
+    # an extra card of interactive plots like the demo's controller comparison: two runs on their
+    # own times, one ending early, one with exact zeros (left out on the log axis)
+    t = np.linspace(0, 1.5, 151)
+    runs = {"run A": SimpleNamespace(t=t, pos_err=1e-3 * np.exp(-3 * t), rot_err=np.where(t < 0.5, 0.0, 1e-12 + 0 * t)),
+            "run B": SimpleNamespace(t=t[:80], pos_err=1e-5 * np.exp(5 * t[:80]), rot_err=1e-4 * (1 + t[:80]))}
+    card = tracking_card(runs, "Controllers: tracking error", "two made-up runs", task=model.task)
+    write_report(folder, read_results(os.path.join(folder, "results.csv"), model), model, png=False, cards=[card])
     return os.path.join(folder, "report.html")
 
 
@@ -96,7 +106,7 @@ def test_scene_draws_something(page):
 
 
 def test_every_plot_draws(page):
-    canvases = page.locator("canvas[data-plot]")
+    canvases = page.locator("#plots canvas[data-plot]")
     n = canvases.count()
     assert n >= 10
     # one screenshot of the plot grid, cut into the canvases (CSS pixels = device pixels here)
@@ -109,6 +119,18 @@ def test_every_plot_draws(page):
         x0, y0 = int(b["x"] - origin["x"]), int(b["y"] - origin["y"])
         part = img[y0:y0 + int(b["height"]), x0:x0 + int(b["width"])]
         assert part.size > 0 and part.std() > 0.02, k
+
+
+def test_extra_card_plots_draw(page):
+    # the card sits between the trajectory plots and the details, its plots drawn (not blank)
+    card = page.locator("section.plots-card", has_text="Controllers: tracking error")
+    assert card.count() == 1
+    canvases = card.locator("canvas[data-plot]")
+    assert canvases.count() == 2
+    for k in range(2):
+        img = _pixels(canvases.nth(k).screenshot())
+        assert img.std() > 0.02, k
+    assert page.console_errors == []
 
 
 def test_animation_advances_when_played_and_holds_when_paused(page):
@@ -209,7 +231,7 @@ def test_example_report_view_and_plots(example_page):
         assert view[0] == "3d" and view[1] < 1.0
     # one live force bar per actuator, every plot drawn (not blank)
     assert pg.locator("#live .live-row").count() == model.n_actuators
-    canvases = pg.locator("canvas[data-plot]")
+    canvases = pg.locator("#plots canvas[data-plot]")
     assert canvases.count() >= 9
     grid = pg.locator("#plots")
     img = _pixels(grid.screenshot())

@@ -352,8 +352,28 @@
     });
     legend.appendChild(it);
   });
+  // a plot's samples: its series' own times (s.t), else the plot's (spec.t), else the trajectory's
+  function seriesT(p, s) { return s.t || p.spec.t || T; }
+  function plotSpan(p) {
+    if (p.spec.t_range) return p.spec.t_range;
+    var ts = p.spec.t || T;
+    return [ts[0], ts[ts.length - 1]];
+  }
   var plotsDiv = document.getElementById("plots");
-  D.plots.forEach(function (spec) {
+  // extra cards of plots (e.g. the demo's controller comparison), before the details
+  (D.cards || []).forEach(function (card) {
+    var sec = el("section", "card plots-card"), head = el("div", "card-head");
+    head.appendChild(el("h2", null, card.title));
+    if (card.hint) head.appendChild(el("span", "hint", card.hint));
+    sec.appendChild(head);
+    var grid = el("div", "plots");
+    sec.appendChild(grid);
+    if (card.caption) sec.appendChild(el("p", "hint", card.caption));
+    document.querySelector("main").insertBefore(sec, document.querySelector("section.details"));
+    card.plots.forEach(function (spec) { makePlot(spec, grid); });
+  });
+  D.plots.forEach(function (spec) { makePlot(spec, plotsDiv); });
+  function makePlot(spec, container) {
     var box = el("div", "plot"), h3 = el("h3", null, spec.title + " ");
     h3.appendChild(el("span", "u", "(" + spec.unit + ")"));
     spec.series.forEach(function (s) {  // series that are not actuators get their own key
@@ -366,7 +386,7 @@
     c.setAttribute("data-plot", spec.id);
     box.appendChild(h3);
     if (spec.note) box.appendChild(el("div", "note", spec.note));
-    box.appendChild(c); box.appendChild(tip); plotsDiv.appendChild(box);
+    box.appendChild(c); box.appendChild(tip); container.appendChild(box);
     var p = { spec: spec, canvas: c, tip: tip, cache: null, hover: null };
     plots.push(p);
     c.addEventListener("pointermove", function (e) {
@@ -376,7 +396,7 @@
     });
     c.addEventListener("pointerleave", function () { p.hover = null; p.tip.style.display = "none"; drawPlot(p); });
     c.addEventListener("pointerdown", function (e) { var r = c.getBoundingClientRect(); seekFromPlot(p, e.clientX - r.left); });
-  });
+  }
   var PAD = { l: 58, r: 12, t: 8, b: 24 };
   function ticks(lo, hi, n) {
     var s = niceStep((hi - lo) / n), out = [];
@@ -387,7 +407,10 @@
     var lo = Infinity, hi = -Infinity, log = !!p.spec.log;
     p.spec.series.forEach(function (s) {
       if (state.hidden[s.name]) return;
-      s.y.forEach(function (v) { var q = log ? Math.log10(Math.max(v, 1e-300)) : v; if (q < lo) lo = q; if (q > hi) hi = q; });
+      s.y.forEach(function (v) {
+        if (log && !(v > 0)) return;  // zeros have no place on a log axis
+        var q = log ? Math.log10(v) : v; if (q < lo) lo = q; if (q > hi) hi = q;
+      });
     });
     if (!isFinite(lo)) { lo = 0; hi = 1; }
     if (hi - lo < 1e-12 * Math.max(1, Math.abs(hi))) { var d = Math.max(Math.abs(hi) * 0.05, log ? 0.1 : 1e-9); lo -= d; hi += d; }
@@ -395,7 +418,7 @@
     return [lo - pad, hi + pad];
   }
   function plotGeom(p, w, h) {
-    var yr = plotRange(p), t0 = T[0], t1 = T[T.length - 1];
+    var yr = plotRange(p), span = plotSpan(p), t0 = span[0], t1 = span[1];
     return {
       yr: yr, X: function (t) { return PAD.l + (t - t0) / (t1 - t0) * (w - PAD.l - PAD.r); },
       Xinv: function (x) { return t0 + (x - PAD.l) / (w - PAD.l - PAD.r) * (t1 - t0); },
@@ -416,7 +439,11 @@
     var yt;
     if (p.spec.log) {
       yt = [];
-      for (var e = Math.floor(yr[0]); e <= Math.ceil(yr[1]); e++)
+      // many decades: every k-th power of ten, labels at least 18 px apart
+      var every = Math.max(1, Math.ceil((yr[1] - yr[0]) / Math.max(1, (h - PAD.t - PAD.b) / 18)));
+      if (yr[1] - yr[0] >= 2.5) {
+        for (var e0 = Math.ceil(yr[0]); e0 <= Math.floor(yr[1]); e0++) if (e0 % every === 0) yt.push(Math.pow(10, e0));
+      } else for (var e = Math.floor(yr[0]); e <= Math.ceil(yr[1]); e++)
         [1, 2, 5].forEach(function (mnt) {
           var q = e + Math.log10(mnt);
           if (q >= yr[0] && q <= yr[1] && (yr[1] - yr[0] < 2.5 || mnt === 1)) yt.push(Math.pow(10, q));
@@ -430,14 +457,16 @@
     yt.forEach(function (v) {
       var y = Math.round(G.Y(v)) + 0.5;
       g.strokeStyle = v === 0 && !p.spec.log ? "#b9c0cc" : "#eceff4"; g.beginPath(); g.moveTo(PAD.l, y); g.lineTo(w - PAD.r, y); g.stroke();
-      g.fillStyle = "#6b7487"; g.fillText(fmt(v, 3), PAD.l - 6, y);
+      var label = p.spec.log && Math.abs(Math.log10(v) - Math.round(Math.log10(v))) < 1e-9 && (v < 1e-3 || v >= 1e5)
+        ? "1e" + Math.round(Math.log10(v)) : fmt(v, 3);
+      g.fillStyle = "#6b7487"; g.fillText(label, PAD.l - 6, y);
     });
     // x grid and labels
     g.textAlign = "center"; g.textBaseline = "top";
-    ticks(T[0], T[T.length - 1], Math.max(3, Math.floor(w / 90))).forEach(function (t) {
+    ticks(plotSpan(p)[0], plotSpan(p)[1], Math.max(3, Math.floor(w / 90))).forEach(function (t) {
       var x = Math.round(G.X(t)) + 0.5;
       g.strokeStyle = "#f1f3f7"; g.beginPath(); g.moveTo(x, PAD.t); g.lineTo(x, h - PAD.b); g.stroke();
-      g.fillStyle = "#6b7487"; g.fillText(fmt(t, 3), x, h - PAD.b + 5);
+      if (x < w - PAD.r - 34) { g.fillStyle = "#6b7487"; g.fillText(fmt(t, 3), x, h - PAD.b + 5); }  // not under "t (s)"
     });
     g.textAlign = "right"; g.fillText("t (s)", w - PAD.r, h - PAD.b + 5 + 0);
     g.strokeStyle = "#c9cfda"; g.beginPath(); g.moveTo(PAD.l + 0.5, PAD.t); g.lineTo(PAD.l + 0.5, h - PAD.b + 0.5);
@@ -448,16 +477,23 @@
       if (state.hidden[s.name]) return;
       g.strokeStyle = s.color; g.lineWidth = s.dash ? 2 : 1.6; g.setLineDash(s.dash ? [6, 4] : []);
       g.lineJoin = "round"; g.beginPath();
-      for (var i = 0; i < T.length; i++) { var x = G.X(T[i]), y = G.Y(s.y[i]); if (i) g.lineTo(x, y); else g.moveTo(x, y); }
+      var ts = seriesT(p, s), started = false;
+      for (var i = 0; i < ts.length; i++) {
+        if (p.spec.log && !(s.y[i] > 0)) { started = false; continue; }
+        var x = G.X(ts[i]), y = G.Y(s.y[i]);
+        if (started) g.lineTo(x, y); else { g.moveTo(x, y); started = true; }
+      }
       g.stroke();
     });
     g.restore(); g.setLineDash([]);
     return off;
   }
-  function valueAt(s, t) {
-    var i = lowerIndex(T, t), j = Math.min(i + 1, T.length - 1);
+  function valueAt(p, s, t) {  // NaN outside the series' times
+    var ts = seriesT(p, s);
+    if (t < ts[0] - 1e-12 || t > ts[ts.length - 1] + 1e-12) return NaN;
+    var i = lowerIndex(ts, t), j = Math.min(i + 1, ts.length - 1);
     if (j === i) return s.y[i];
-    var k = (t - T[i]) / (T[j] - T[i]);
+    var k = (t - ts[i]) / (ts[j] - ts[i]);
     return s.y[i] + k * (s.y[j] - s.y[i]);
   }
   function drawPlot(p) {
@@ -465,12 +501,16 @@
     if (!p.cache || p.cache.w !== w || p.cache.h !== h) p.cache = { img: renderStatic(p, w, h), w: w, h: h };
     g.setTransform(1, 0, 0, 1, 0, 0); g.drawImage(p.cache.img, 0, 0);
     var dpr = window.devicePixelRatio || 1; g.setTransform(dpr, 0, 0, dpr, 0, 0);
-    var G = plotGeom(p, w, h), x = G.X(state.time);
-    g.strokeStyle = "rgba(11,107,203,0.75)"; g.lineWidth = 1.5;
-    g.beginPath(); g.moveTo(x, PAD.t); g.lineTo(x, h - PAD.b); g.stroke();
+    var G = plotGeom(p, w, h), x = G.X(state.time), span = plotSpan(p);
+    var inside = state.time >= span[0] - 1e-12 && state.time <= span[1] + 1e-12;
+    if (inside) {
+      g.strokeStyle = "rgba(11,107,203,0.75)"; g.lineWidth = 1.5;
+      g.beginPath(); g.moveTo(x, PAD.t); g.lineTo(x, h - PAD.b); g.stroke();
+    }
     p.spec.series.forEach(function (s) {
-      if (state.hidden[s.name]) return;
-      var y = G.Y(valueAt(s, state.time));
+      var v = valueAt(p, s, state.time);
+      if (state.hidden[s.name] || !inside || !isFinite(v) || (p.spec.log && !(v > 0))) return;
+      var y = G.Y(v);
       g.beginPath(); g.arc(x, y, 3.2, 0, 2 * Math.PI); g.fillStyle = s.color; g.fill();
       g.strokeStyle = "#fff"; g.lineWidth = 1.2; g.stroke();
     });
@@ -484,7 +524,7 @@
       p.spec.series.forEach(function (s) {
         if (state.hidden[s.name]) return;
         var d = el("div"), sq = el("span", "dot"); sq.style.background = s.color;
-        d.appendChild(sq); d.appendChild(document.createTextNode(s.name + ": " + fmt(valueAt(s, th), 4) + " " + p.spec.unit));
+        d.appendChild(sq); d.appendChild(document.createTextNode(s.name + ": " + fmt(valueAt(p, s, th), 4) + " " + p.spec.unit));
         tip.appendChild(d);
       });
       tip.style.display = "block";
@@ -496,7 +536,7 @@
   function drawPlots() { plots.forEach(drawPlot); }
   function seekFromPlot(p, x) {
     var w = p.canvas.getBoundingClientRect().width, G = plotGeom(p, w, 1);
-    setPlaying(false); seek(Math.max(T[0], Math.min(T[T.length - 1], G.Xinv(x))));
+    setPlaying(false); seek(Math.max(A.t[0], Math.min(A.t[NF - 1], G.Xinv(x))));
   }
 
   // ---- playback --------------------------------------------------------------------------
