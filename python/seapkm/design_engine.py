@@ -66,7 +66,9 @@ def task_key(model_spec: dict, motion_hash: str, solver: dict) -> str:
     spec = {k: v for k, v in model_spec.items() if k not in ("actuators", "name", "description", "notes")}
     # what else the actuators section holds (e.g. a redundancy rule and its weights) changes u
     spec["actuators"] = {k: v for k, v in model_spec.get("actuators", {}).items() if k not in SEA_PARAMETERS}
-    h = hashlib.sha256(ALGORITHM.encode())
+    from seapkm import __version__
+
+    h = hashlib.sha256(f"{ALGORITHM} {__version__}".encode())  # another seapkm version recomputes
     h.update(_canonical(spec))
     h.update(motion_hash.encode())
     h.update(_canonical(solver))
