@@ -291,6 +291,27 @@ PkmStatus solve_task_sample_u(const PkmModel& model, PkmData& data, const TaskDe
   return solve_task_impl<0>(model, data, x, options);
 }
 
+PkmStatus track_limb_positions(const PkmModel& model, PkmData& data, const TaskDerivatives& x,
+                               const PkmOptions& options) noexcept {
+  data.failed_limb = data.failed_joint = data.failed_order = -1;
+  data.failed_value = 0.0;
+  if (!x.topRows(model.task_dof).allFinite()) {
+    data.status = PkmStatus::non_finite_input;
+    return data.status;
+  }
+  platform_pose(model, data, x);
+  if (!data.C_p.R.allFinite() || !data.C_p.r.allFinite()) {
+    data.status = PkmStatus::non_finite_input;
+    return data.status;
+  }
+  data.status = PkmStatus::ok;
+  for (int l = 0; l < model.L; ++l) {
+    const PkmStatus s = limb_position_ik(model, data, l, options);
+    if (s != PkmStatus::ok) return s;
+  }
+  return PkmStatus::ok;
+}
+
 PkmStatus solve_pose_sample(const PkmModel& model, PkmData& data, const Pose& C_p, const Vector6& V_p,
                             const Vector6& dV_p, const Vector6& d2V_p, const Vector6& d3V_p,
                             const PkmOptions& options) noexcept {

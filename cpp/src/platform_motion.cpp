@@ -25,14 +25,29 @@ void task_screws(const PkmModel& model, PkmData& data) noexcept {
 
 }  // namespace
 
-void platform_motion(const PkmModel& model, PkmData& data, const TaskDerivatives& x) noexcept {
-  const ChainModel& chain = model.task_chain;
+namespace {
+
+// all six task-chain coordinates: the model's in their rows, the others locked at 0
+void expand_task(const PkmModel& model, PkmData& data, const TaskDerivatives& x) noexcept {
   if (model.task_dof == kPlatformDof) {
     data.x_full = x;
   } else {
     data.x_full.setZero();
     for (int i = 0; i < model.task_dof; ++i) data.x_full.row(model.task_axes[i]) = x.row(i);
   }
+}
+
+}  // namespace
+
+void platform_pose(const PkmModel& model, PkmData& data, const TaskDerivatives& x) noexcept {
+  expand_task(model, data, x);
+  forward_kinematics(model.task_chain, data.task, data.x_full.col(0));
+  data.C_p = data.task.C[model.task_chain.n - 1];
+}
+
+void platform_motion(const PkmModel& model, PkmData& data, const TaskDerivatives& x) noexcept {
+  const ChainModel& chain = model.task_chain;
+  expand_task(model, data, x);
   forward_kinematics(chain, data.task, data.x_full.col(0));
   twist_derivatives(chain, data.task, data.x_full.col(1), data.x_full.col(2), data.x_full.col(3),
                     data.x_full.col(4), 3, false);

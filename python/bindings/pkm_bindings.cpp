@@ -9,6 +9,7 @@
 #include <cstring>
 #include <memory>
 #include <string>
+#include <thread>
 
 #include "common.hpp"
 #include "seapkm/algorithm/actuator_forces.hpp"
@@ -287,32 +288,79 @@ void bind_pkm(nb::module_& m) {
         s.data.warm = false;
       })
       // x: (N, 5, delta) task coordinates and derivatives; returns a dict of arrays, stops at the
-      // first failing sample (failed_index >= 0, message says why)
-      .def("solve_task_batch", [](Solver& s, InArray x) {
+      // first failing sample (failed_index >= 0, message says why). threads > 1 splits the samples
+      // into contiguous chunks, one per thread, each started from the warm state the
+      // single-threaded run has there (track_limb_positions over the samples before it), so the
+      // results are bitwise identical to threads = 1.
+      .def("solve_task_batch", [](Solver& s, InArray x, int threads) {
         const long D = s.model.task_dof;
         require_shape(x, "x", {-1, 5, D});
+        if (threads < 1) throw nb::value_error("threads: expected a positive number of threads");
         const size_t N = x.shape(0);
         BatchOutput out(N, s.model);
-        TaskDerivatives xd = TaskDerivatives::Zero();
-        long failed = -1;
-        std::string message;
+        const size_t min_chunk = 256;  // below this a thread's start-up costs more than it saves
+        const size_t T = std::max<size_t>(1, std::min<size_t>(size_t(threads), N / min_chunk));
+        std::vector<size_t> begin(T + 1);
+        for (size_t c = 0; c <= T; ++c) begin[c] = N * c / T;
+        std::vector<std::unique_ptr<PkmData>> extra;
+        for (size_t c = 1; c < T; ++c) extra.emplace_back(new PkmData(s.model));
+        std::vector<long> failed(T, -1);
+        std::vector<std::string> message(T);
+        auto load = [&](size_t i, TaskDerivatives& xd) {
+          // input row-major (5, D): order k, coordinate j -> column k, row j
+          const double* src = x.data() + 5 * D * i;
+          for (int k = 0; k < 5; ++k)
+            for (int j = 0; j < D; ++j) xd(j, k) = src[k * D + j];
+        };
+        auto run_chunk = [&](size_t c, PkmData& data) {
+          TaskDerivatives xd = TaskDerivatives::Zero();
+          for (size_t i = begin[c]; i < begin[c + 1]; ++i) {
+            load(i, xd);
+            if (solve_task_sample(s.model, data, xd, s.options) != PkmStatus::ok) {
+              failed[c] = long(i);
+              message[c] = describe_failure(s.model, data);
+              return;
+            }
+            out.write(i, data);
+          }
+        };
         {
           nb::gil_scoped_release release;
-          for (size_t i = 0; i < N; ++i) {
-            // input row-major (5, D): order k, coordinate j -> column k, row j
-            const double* src = x.data() + 5 * D * i;
-            for (int k = 0; k < 5; ++k)
-              for (int j = 0; j < D; ++j) xd(j, k) = src[k * D + j];
-            if (solve_task_sample(s.model, s.data, xd, s.options) != PkmStatus::ok) {
-              failed = long(i);
-              message = describe_failure(s.model, s.data);
-              break;
+          if (T > 1) {
+            // warm states at the chunk starts: the position IK over the samples before them
+            TaskDerivatives xd = TaskDerivatives::Zero();
+            PkmData& seed = *extra.back();
+            seed.q = s.data.q;
+            size_t c = 1;
+            for (size_t i = 0; i < begin[T - 1] && c < T; ++i) {
+              if (i == begin[c]) extra[c - 1]->q = seed.q, ++c;
+              load(i, xd);
+              if (track_limb_positions(s.model, seed, xd, s.options) != PkmStatus::ok) break;  // the chunk fails there too
             }
-            out.write(i, s.data);
+            while (c < T) extra[c - 1]->q = seed.q, ++c;
+            std::vector<std::thread> pool;
+            for (size_t c2 = 1; c2 < T; ++c2) pool.emplace_back(run_chunk, c2, std::ref(*extra[c2 - 1]));
+            run_chunk(0, s.data);
+            for (auto& t : pool) t.join();
+          } else {
+            run_chunk(0, s.data);
           }
         }
-        return out.to_dict(failed, message);
-      })
+        // the first failure in sample order; the solver then holds the state of the chunk that
+        // ended the run (its last sample, or the failing one), as the single-threaded run would
+        size_t last = T - 1;
+        long first = -1;
+        std::string msg;
+        for (size_t c = 0; c < T; ++c)
+          if (failed[c] >= 0) {
+            first = failed[c];
+            msg = message[c];
+            last = c;
+            break;
+          }
+        if (last > 0) s.data = *extra[last - 1];
+        return out.to_dict(first, msg);
+      }, nb::arg("x"), nb::arg("threads") = 1)
       // poses (N, 4, 4), twists (N, 4, 6) = V_p, dV_p, d2V_p, d3V_p (platform frame)
       .def("solve_pose_batch", [](Solver& s, InArray poses, InArray twists) {
         require_shape(poses, "poses", {-1, 4, 4});

@@ -130,10 +130,15 @@ class Solver:
         return {k: (v[0] if isinstance(v, np.ndarray) else v) for k, v in out.items()
                 if k not in ("failed_index", "message")}
 
-    def solve_task_batch(self, x, t=None) -> dict:
-        """x (N, 5, delta) -> dict of arrays; raises SolveError naming the first failing sample."""
+    def solve_task_batch(self, x, t=None, threads: int | None = None) -> dict:
+        """x (N, 5, delta) -> dict of arrays; raises SolveError naming the first failing sample.
+
+        ``threads`` (default: all cores) splits the samples into contiguous chunks, one per
+        thread; each chunk starts from the warm state the single-threaded run has there, so the
+        results are bitwise identical for any thread count (chunks under 256 samples are not split).
+        """
         x = _check_task(x, self.model.task_dof)
-        out = self._solver.solve_task_batch(x)
+        out = self._solver.solve_task_batch(x, _threads(threads))
         _raise_on_failure(out, t)
         return out
 
@@ -162,6 +167,14 @@ class Solver:
         return self._solver.limb_wrenches()
 
 
+def _threads(threads) -> int:
+    if threads is None:
+        return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
+    if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
+        raise ValueError(f"threads: expected a positive integer, got {threads!r}")
+    return int(threads)
+
+
 def _check_task(x, dof: int, single=False) -> np.ndarray:
     a = np.asarray(x, dtype=float)
     if single:
@@ -185,8 +198,9 @@ def _raise_on_failure(out: dict, t) -> None:
     raise SolveError(f"{when}: {out['message']}", index=i, time=None if t is None else float(t[i]))
 
 
-def solve(model: Pkm, trajectory: Trajectory, options=None, times=None) -> Results:
-    """Solve the model along the trajectory at its output times (or the given times)."""
+def solve(model: Pkm, trajectory: Trajectory, options=None, times=None, threads: int | None = None) -> Results:
+    """Solve the model along the trajectory at its output times (or the given times), on
+    ``threads`` threads (default all cores; the results do not depend on it, bit for bit)."""
     try:
         trajectory.check_model(model.task)
     except ValueError as e:
@@ -198,7 +212,7 @@ def solve(model: Pkm, trajectory: Trajectory, options=None, times=None) -> Resul
         raise SolveError(f"sample {i} (t = {t[i]:.6g} s): non-finite task coordinates", index=i, time=float(t[i]))
     solver = Solver(model, options)
     start = time.perf_counter()
-    out = solver.solve_task_batch(x, t)
+    out = solver.solve_task_batch(x, t, threads=threads)
     elapsed = time.perf_counter() - start
     arrays = {k: v for k, v in out.items() if k not in ("failed_index", "message")}
     return Results(model, t, x, arrays, elapsed / max(len(t), 1))

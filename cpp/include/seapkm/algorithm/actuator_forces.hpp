@@ -43,6 +43,14 @@ PkmStatus solve_pose_sample(const PkmModel& model, PkmData& data, const Pose& C_
 PkmStatus solve_task_sample_u(const PkmModel& model, PkmData& data, const TaskDerivatives& x,
                               const PkmOptions& options = PkmOptions()) noexcept;
 
+// The position-level part of solve_task_sample alone: the platform pose and every limb's position
+// IK, warm-started from data.q. It leaves in data.q exactly (bit for bit) what solve_task_sample
+// would, since the IK's warm start depends on nothing else: a batch split over threads runs it
+// over the samples before each thread's first one, so every thread starts where the
+// single-threaded run would have been.
+PkmStatus track_limb_positions(const PkmModel& model, PkmData& data, const TaskDerivatives& x,
+                               const PkmOptions& options = PkmOptions()) noexcept;
+
 // SEA: q_m = theta + K^-1 u (and derivatives), tau = M_m d2q_m + D_m dq_m + u.
 void sea_feedforward(const PkmModel& model, PkmData& data) noexcept;
 

@@ -17,6 +17,9 @@ using TaskDerivatives = Eigen::Matrix<double, 6, 5>;
 
 void platform_motion(const PkmModel& model, PkmData& data, const TaskDerivatives& x) noexcept;
 
+// The platform pose data.C_p alone (column 0 of x), computed exactly as platform_motion does.
+void platform_pose(const PkmModel& model, PkmData& data, const TaskDerivatives& x) noexcept;
+
 // For a platform motion given directly (data.C_p, V_p..d3V_p set): the six task-chain coordinates
 // and their derivatives in data.x_full and H, dH, d2H. Status inconsistent_motion (failed_joint =
 // the coordinate, failed_order = the derivative) if the motion moves a coordinate outside the
