@@ -11,6 +11,7 @@
 namespace nb = nanobind;
 using namespace seapkm;
 using seapkm_py::InArray;
+using seapkm_py::require_shape;
 using seapkm_py::new_array;
 using seapkm_py::OutArray;
 
@@ -87,6 +88,7 @@ void bind_chain(nb::module_& m) {
 
   // q: (N, n) -> poses (N, n, 4, 4) of every body
   m.def("_chain_forward_kinematics", [](const ChainModel& model, InArray q) {
+    require_shape(q, "q", {-1, model.n});
     const size_t N = q.shape(0);
     const int n = model.n;
     ChainData data(model);
@@ -101,7 +103,10 @@ void bind_chain(nb::module_& m) {
   // (N, n) x 5 -> V, dV, d2V, d3V each (N, n, 6)
   m.def("_chain_twist_derivatives", [](const ChainModel& model, InArray q, InArray dq, InArray d2q, InArray d3q,
                                        InArray d4q, bool include_gravity) {
+    require_shape(q, "q", {-1, model.n});
     const size_t N = q.shape(0);
+    for (const auto& [a, name] : {std::pair{&dq, "dq"}, {&d2q, "d2q"}, {&d3q, "d3q"}, {&d4q, "d4q"}})
+      require_shape(*a, name, {long(N), model.n});
     const int n = model.n;
     ChainData data(model);
     OutArray V = new_array({N, size_t(n), 6}), dV = new_array({N, size_t(n), 6}),
@@ -123,7 +128,10 @@ void bind_chain(nb::module_& m) {
 
   // (N, n) x 4 -> J, dJ, d2J, d3J each (N, 6, n), terminal frame
   m.def("_chain_jacobian_derivatives", [](const ChainModel& model, InArray q, InArray dq, InArray d2q, InArray d3q) {
+    require_shape(q, "q", {-1, model.n});
     const size_t N = q.shape(0);
+    for (const auto& [a, name] : {std::pair{&dq, "dq"}, {&d2q, "d2q"}, {&d3q, "d3q"}})
+      require_shape(*a, name, {long(N), model.n});
     const int n = model.n;
     ChainData data(model);
     OutArray J = new_array({N, 6, size_t(n)}), dJ = new_array({N, 6, size_t(n)}),
@@ -146,7 +154,11 @@ void bind_chain(nb::module_& m) {
       "_chain_inverse_dynamics_dt",
       [](const ChainModel& model, InArray q, InArray dq, InArray d2q, InArray d3q, InArray d4q,
          std::optional<InArray> tip) {
+        require_shape(q, "q", {-1, model.n});
         const size_t N = q.shape(0);
+        for (const auto& [a, name] : {std::pair{&dq, "dq"}, {&d2q, "d2q"}, {&d3q, "d3q"}, {&d4q, "d4q"}})
+          require_shape(*a, name, {long(N), model.n});
+        if (tip) require_shape(*tip, "tip", {long(N), 3, 6});
         const int n = model.n;
         ChainData data(model);
         OutArray Q = new_array({N, size_t(n)}), dQ = new_array({N, size_t(n)}), d2Q = new_array({N, size_t(n)});

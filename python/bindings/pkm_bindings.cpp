@@ -19,6 +19,7 @@ using namespace seapkm;
 using seapkm_py::InArray;
 using seapkm_py::new_array;
 using seapkm_py::OutArray;
+using seapkm_py::require_shape;
 
 namespace {
 
@@ -183,25 +184,6 @@ struct BatchOutput {
   double* platform_pose_ptr;
   double* platform_twist_ptr;
 };
-
-// The shape of an input array, exactly, or a ValueError naming the argument.
-void require_shape(const InArray& a, const char* name, std::initializer_list<long> shape) {
-  bool ok = a.ndim() == shape.size();
-  size_t k = 0;
-  for (long n : shape) {
-    if (ok && n >= 0 && long(a.shape(k)) != n) ok = false;
-    ++k;
-  }
-  if (ok) return;
-  std::string got = "(";
-  for (size_t i = 0; i < a.ndim(); ++i) got += (i ? ", " : "") + std::to_string(a.shape(i));
-  got += a.ndim() == 1 ? ",)" : ")";
-  std::string want = "(";
-  k = 0;
-  for (long n : shape) want += (k++ ? ", " : "") + (n < 0 ? std::string("N") : std::to_string(n));
-  want += ")";
-  throw nb::value_error((std::string(name) + ": expected shape " + want + ", got " + got).c_str());
-}
 
 Eigen::VectorXd to_vector(const ActuatorVector& v) { return v; }
 
