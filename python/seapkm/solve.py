@@ -5,8 +5,10 @@ All samples are computed in C++ in one call (Solver.solve_task_batch); Python on
 
 from __future__ import annotations
 
+import functools
 import io
 import os
+import threading
 import time
 
 import numpy as np
@@ -34,6 +36,16 @@ def SolverOptions(max_condition: float = 1e8, newton_max_iterations: int = 50, n
     above which a sample fails, Newton settings, joint/stroke limit checks, and the relative
     tolerance on the residual of a limb's rate equations (limbs of fewer than 6 joints)."""
     o = _core.PkmOptions()
+    for name, value, ok, what in (
+            ("max_condition", max_condition, lambda v: v >= 1, "a number >= 1 (or inf)"),
+            ("newton_tolerance", newton_tolerance, lambda v: 0 < v < 1e-3, "in (0, 1e-3)"),
+            ("consistency_tolerance", consistency_tolerance, lambda v: 0 < v < 1, "in (0, 1)")):
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)) or np.isnan(value) \
+                or not ok(float(value)):
+            raise ValueError(f"{name}: expected {what}, got {value!r}")
+    if isinstance(newton_max_iterations, bool) or not isinstance(newton_max_iterations, (int, np.integer)) \
+            or not 1 <= newton_max_iterations <= 10000:
+        raise ValueError(f"newton_max_iterations: expected an integer in 1..10000, got {newton_max_iterations!r}")
     o.consistency_tolerance = float(consistency_tolerance)
     o.max_condition = float(max_condition)
     o.newton_max_iterations = int(newton_max_iterations)
@@ -96,15 +108,34 @@ class Results:
         atomic_write_text(path, buf.getvalue())
 
 
+def _exclusive(method):
+    """One call at a time per Solver: a second thread gets a clear error instead of corrupting the
+    shared workspace (use one Solver per thread; they may share one model)."""
+
+    @functools.wraps(method)
+    def wrapper(self, *args, **kwargs):
+        if not self._busy.acquire(blocking=False):
+            raise RuntimeError("this Solver is in use by another thread: create one Solver per thread "
+                               "(they may share one model)")
+        try:
+            return method(self, *args, **kwargs)
+        finally:
+            self._busy.release()
+
+    return wrapper
+
+
 class Solver:
     """One model, one workspace: the single-sample call for control loops and batch calls.
 
-    Not thread-safe: use one Solver per thread (they may share one model).
+    One call at a time: use one Solver per thread (they may share one model); a concurrent call
+    raises RuntimeError. Batch calls use several threads internally (``threads=``).
     """
 
     def __init__(self, model: Pkm, options=None):
         self.model = model
         self._solver = _core.Solver(model._model)
+        self._busy = threading.Lock()
         if options is not None:
             self._solver.options = options
 
@@ -112,10 +143,12 @@ class Solver:
     def options(self):
         return self._solver.options
 
+    @_exclusive
     def reset(self):
         """Forget the warm start (next IK starts from the home configuration)."""
         self._solver.reset()
 
+    @_exclusive
     def solve_task(self, x, t=None) -> dict:
         """One sample: x (5, delta) task coordinates and derivatives -> dict of (n_a,) arrays.
 
@@ -130,6 +163,7 @@ class Solver:
         return {k: (v[0] if isinstance(v, np.ndarray) else v) for k, v in out.items()
                 if k not in ("failed_index", "message")}
 
+    @_exclusive
     def solve_task_batch(self, x, t=None, threads: int | None = None) -> dict:
         """x (N, 5, delta) -> dict of arrays; raises SolveError naming the first failing sample.
 
@@ -142,6 +176,7 @@ class Solver:
         _raise_on_failure(out, t)
         return out
 
+    @_exclusive
     def solve_pose_batch(self, poses, twists, t=None) -> dict:
         """poses (N, 4, 4), twists (N, 4, 6) = V_p, dV_p, d2V_p, d3V_p in the platform frame."""
         poses = np.ascontiguousarray(np.asarray(poses, dtype=float))
@@ -158,10 +193,12 @@ class Solver:
         _raise_on_failure(out, t)
         return out
 
+    @_exclusive
     def limb_body_poses(self) -> np.ndarray:
         """(L, 6, 4, 4) world poses of every limb body at the last solved sample."""
         return self._solver.limb_body_poses()
 
+    @_exclusive
     def limb_forces(self) -> np.ndarray:
         """(3, L, 6): Q, dQ, d2Q of every limb at the last solved sample."""
         return self._solver.limb_wrenches()

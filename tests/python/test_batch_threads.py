@@ -63,3 +63,36 @@ def test_thread_count_is_validated(bad):
     model, traj = load("planar_3rrr", "planar_3rrr_circle")
     with pytest.raises(ValueError, match="threads"):
         seapkm.Solver(model).solve_task_batch(traj.derivatives([0.0, 0.1]), threads=bad)
+
+
+def test_one_solver_refuses_a_concurrent_call_from_another_thread():
+    import threading
+
+    model, traj = load("recupera_torso", "torso_rehab")
+    solver = seapkm.Solver(model)
+    x = traj.derivatives(np.linspace(0.0, traj.duration, 20000))
+    errors, started = [], threading.Event()
+
+    def long_batch():
+        started.set()
+        solver.solve_task_batch(x, threads=1)
+
+    worker = threading.Thread(target=long_batch)
+    worker.start()
+    started.wait()
+    while worker.is_alive():  # until the batch is running (the GIL is released inside it)
+        try:
+            solver.solve_task(x[0])
+        except RuntimeError as e:
+            errors.append(str(e))
+            break
+    worker.join()
+    assert errors and "one Solver per thread" in errors[0]
+    solver.solve_task(x[0])  # free again
+
+
+@pytest.mark.parametrize("kw", [{"max_condition": float("nan")}, {"max_condition": -5}, {"newton_tolerance": 0},
+                                {"newton_max_iterations": 0}, {"consistency_tolerance": 2.0}])
+def test_solver_options_are_validated(kw):
+    with pytest.raises(ValueError, match=next(iter(kw))):
+        seapkm.SolverOptions(**kw)
