@@ -66,7 +66,7 @@ def _prepare_out_dir(path: str) -> str:
     return path
 
 
-def solve_with_progress(model, traj, options, label="solving"):
+def solve_with_progress(model, traj, options, label="solving", quiet=False):
     """Solve in chunks so a progress bar can be shown on a terminal (one C++ call per chunk)."""
     from seapkm.solve import Results, Solver
 
@@ -75,7 +75,7 @@ def solve_with_progress(model, traj, options, label="solving"):
     t = traj.times()
     x = traj.derivatives(t)
     solver = Solver(model, options)
-    show = sys.stderr.isatty() and len(t) > 2000
+    show = not quiet and sys.stderr.isatty() and len(t) > 2000
     chunk = max(500, len(t) // 50) if show else len(t)
     parts = []
     start = time.perf_counter()
@@ -96,19 +96,60 @@ def solve_with_progress(model, traj, options, label="solving"):
     return Results(model, t, x, arrays, elapsed / max(len(t), 1))
 
 
+def _print_json(obj) -> None:
+    import json
+
+    print(json.dumps(obj, indent=2, allow_nan=False))
+
+
+def _num(v) -> float | None:
+    v = float(v)
+    return v if np.isfinite(v) else None
+
+
+def _rows_json(rows) -> list:
+    return [{"label": label, "value": _num(value), "unit": unit} for label, value, unit in rows]
+
+
 def cmd_solve(args) -> int:
     model, traj = _load(args.model, args.trajectory)
     out = _prepare_out_dir(args.out)
-    results = solve_with_progress(model, traj, _options(args))
+    results = solve_with_progress(model, traj, _options(args), quiet=args.quiet or args.json)
     path = os.path.join(out, "results.csv")
     try:
         results.to_csv(path)
         model.save(os.path.join(out, "model.yaml"))  # so that `seapkm report DIR` needs nothing else
     except OSError as e:
         raise UserError(f"{path}: cannot write ({e.strerror})", EXIT_OUTPUT) from None
-    print(f"wrote {path}: {len(results.t)} samples, {results.seconds_per_sample * 1e6:.1f} us per sample")
-    print_summary(results)
+    if args.json:
+        _print_json({"command": "solve", "results": path, "model": os.path.join(out, "model.yaml"),
+                     "samples": len(results.t), "seconds_per_sample": results.seconds_per_sample,
+                     "task": list(model.task), "summary": _rows_json(summary_rows(results)),
+                     "actuators": _actuators_json(model, results)})
+    elif not args.quiet:
+        print(f"wrote {path}: {len(results.t)} samples, {results.seconds_per_sample * 1e6:.1f} us per sample")
+        print_summary(results)
     return EXIT_OK
+
+
+def _actuators_json(model, results) -> list:
+    """Per actuator: name, limb, joint, kind, units, theta range, limit margin and peaks."""
+    from seapkm.plots import UNITS
+
+    out = []
+    for i, (l, k) in enumerate(model.actuators):
+        kind = model.joint_types[l][k]
+        lo, hi = model.joint_limits(l)[k]
+        th = results.theta[:, i]
+        out.append({"name": model.actuator_names[i], "limb": model.limb_names[l], "joint": int(k), "type": kind,
+                    "units": {"position": UNITS[kind]["pos"], "force": UNITS[kind]["force"]},
+                    "theta_min": _num(th.min()), "theta_max": _num(th.max()),
+                    "limit_margin": _num(min(th.min() - lo, hi - th.max())),
+                    "peak_u": _num(np.abs(results.u[:, i]).max()), "peak_du": _num(np.abs(results.du[:, i]).max()),
+                    "peak_d2u": _num(np.abs(results.d2u[:, i]).max()),
+                    "peak_tau": _num(np.abs(results.tau[:, i]).max()),
+                    "peak_deflection": _num(np.abs(results.deflection[:, i]).max())})
+    return out
 
 
 def summary_rows(results):
@@ -149,19 +190,43 @@ def cmd_check(args) -> int:
     from seapkm.solve import SolveError, solve
 
     model, traj = _load(args.model, args.trajectory)
-    print(model.summary())
+    lines = [model.summary()]
+    info = {"command": "check", "model": {"name": model.name, "limbs": model.limb_names,
+                                          "actuators": model.actuator_names, "task": list(model.task),
+                                          "redundant": bool(model.redundant), "summary": model.summary()},
+            "trajectory": None}
+    code = EXIT_OK
     if traj is None:
-        print("model OK")
-        return EXIT_OK
-    t = traj.times()
-    print(f"trajectory: kind {traj.kind}, {len(t)} samples over {traj.duration:g} s at {traj.rate:g} Hz")
-    try:
-        results = solve(model, traj, _options(args))
-    except SolveError as e:
-        print(f"trajectory NOT OK: {e}")
-        return EXIT_FAILED
+        lines.append("model OK")
+    else:
+        t = traj.times()
+        lines.append(f"trajectory: kind {traj.kind}, {len(t)} samples over {traj.duration:g} s at {traj.rate:g} Hz")
+        info["trajectory"] = {"kind": traj.kind, "samples": len(t), "duration": traj.duration, "rate": traj.rate}
+        try:
+            results = solve(model, traj, _options(args))
+        except SolveError as e:
+            lines.append(f"trajectory NOT OK: {e}")
+            info["trajectory"].update(ok=False, error=str(e), time=e.time)
+            code = EXIT_FAILED
+        else:
+            lines += _check_lines(model, results)
+            lines.append("trajectory OK: reachable, within limits, conditioning below the threshold")
+            info["trajectory"].update(
+                ok=True, actuators=_actuators_json(model, results),
+                limbs=[{"name": n, "worst_condition": _num(results.limb_condition[:, l].max())}
+                       for l, n in enumerate(model.limb_names)],
+                worst_actuation_condition=_num(results.actuation_condition.max()))
+    if args.json:
+        _print_json(info)
+    elif not args.quiet:
+        print("\n".join(lines))
+    return code
+
+
+def _check_lines(model, results) -> list[str]:
     names = model.actuator_names
     width = max(len(n) for n in names + model.limb_names)
+    lines = []
     for i, (l, k) in enumerate(model.actuators):
         lo, hi = model.joint_limits(l)[k]
         th = results.theta[:, i]
@@ -169,16 +234,15 @@ def cmd_check(args) -> int:
         unit = "m" if model.joint_types[l][k] == "prismatic" else "rad"
         one = sum(1 for m, _ in model.actuators if m == l) == 1
         cond = f", worst condition number {results.limb_condition[:, l].max():.4g}" if one else ""
-        print(f"  {names[i]:<{width}}: actuated coordinate in [{th.min():.5g}, {th.max():.5g}] {unit}, "
-              f"limit margin {margin:.4g} {unit}{cond}")
+        lines.append(f"  {names[i]:<{width}}: actuated coordinate in [{th.min():.5g}, {th.max():.5g}] {unit}, "
+                     f"limit margin {margin:.4g} {unit}{cond}")
     for l, name in enumerate(model.limb_names):
         n_act = sum(1 for m, _ in model.actuators if m == l)
         if n_act != 1:
-            print(f"  {name:<{width}}: {'passive limb' if n_act == 0 else f'{n_act} actuators'}, worst condition "
-                  f"number {results.limb_condition[:, l].max():.4g}")
-    print(f"  actuation condition number: worst {results.actuation_condition.max():.4g}")
-    print("trajectory OK: reachable, within limits, conditioning below the threshold")
-    return EXIT_OK
+            lines.append(f"  {name:<{width}}: {'passive limb' if n_act == 0 else f'{n_act} actuators'}, worst "
+                         f"condition number {results.limb_condition[:, l].max():.4g}")
+    lines.append(f"  actuation condition number: worst {results.actuation_condition.max():.4g}")
+    return lines
 
 
 def cmd_report(args) -> int:
@@ -224,6 +288,17 @@ def cmd_simulate(args) -> int:
         model.save(os.path.join(out, "model.yaml"))  # so that `seapkm report DIR` can draw the simulation
     except OSError as e:
         raise UserError(f"{path}: cannot write ({e.strerror})", EXIT_OUTPUT) from None
+    if args.json:
+        _print_json({"command": "simulate", "tracking": path, "model": os.path.join(out, "model.yaml"),
+                     "samples": len(sim.t), "duration": _num(sim.t[-1] - sim.t[0]), "controller": sim.controller,
+                     "mass_scale": args.mass_scale, "seconds": sim.seconds, "evaluations": int(sim.nfev),
+                     "lost_at": _num(sim.info["lost_at"]) if "lost_at" in sim.info else None,
+                     "max_position_error": _num(sim.max_pos_err), "max_orientation_error": _num(sim.max_rot_err),
+                     "final_position_error": _num(sim.pos_err[-1]),
+                     "final_orientation_error": _num(sim.rot_err[-1])})
+        return EXIT_OK
+    if args.quiet:
+        return EXIT_OK
     print(f"wrote {path}: {len(sim.t)} samples over {sim.t[-1] - sim.t[0]:.6g} s, controller {sim.controller}, "
           f"plant masses x{args.mass_scale:g}; {sim.seconds:.1f} s, {sim.nfev} evaluations")
     if "lost_at" in sim.info:
@@ -265,6 +340,11 @@ def build_parser() -> argparse.ArgumentParser:
                         help="fail on a sample whose limb or actuator condition number exceeds C (default 1e8)")
         sp.add_argument("--no-limits", action="store_true", help="do not check joint and stroke limits")
 
+    def output_flags(sp):
+        g = sp.add_mutually_exclusive_group()
+        g.add_argument("--quiet", action="store_true", help="print nothing but errors (the exit code tells)")
+        g.add_argument("--json", action="store_true", help="print a machine-readable JSON summary instead of text")
+
     s = sub.add_parser("solve", help="solve a model along a trajectory and write results.csv",
                        description="Solve MODEL along TRAJ; write DIR/results.csv (docs/formats.md).",
                        epilog="example: seapkm solve examples/models/recupera_torso.yaml "
@@ -273,6 +353,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("trajectory")
     s.add_argument("--out", required=True, metavar="DIR")
     solver_flags(s)
+    output_flags(s)
     s.set_defaults(func=cmd_solve)
 
     c = sub.add_parser("check", help="validate a model (and a trajectory) and print a summary",
@@ -282,6 +363,7 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("model")
     c.add_argument("trajectory", nargs="?")
     solver_flags(c)
+    output_flags(c)
     c.set_defaults(func=cmd_check)
 
     r = sub.add_parser("report", help="plots and report.html from a results folder",
@@ -323,6 +405,7 @@ def build_parser() -> argparse.ArgumentParser:
     sm.add_argument("--pole", type=float, default=30.0, help="flatness: closed-loop poles at -POLE rad/s (default 30)")
     sm.add_argument("--no-integral", action="store_true", help="flatness: without integral action")
     sm.add_argument("--pd-bandwidth", type=float, default=30.0, help="pd: motor loop bandwidth in rad/s (default 30)")
+    output_flags(sm)
     sm.set_defaults(func=cmd_simulate)
 
     mj = sub.add_parser("export-mjcf", help="write an MJCF (MuJoCo) model of the mechanism",

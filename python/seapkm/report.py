@@ -38,6 +38,8 @@ _PER_ACTUATOR = ("theta", "dtheta", "d2theta", "u", "du", "d2u", "qm", "dqm", "d
 # the animation plays at this frame rate at most; the time plots keep at most this many points
 ANIMATION_FPS = 30.0
 PLOT_POINTS = 1500
+# the 3D view's joint positions come from the limb IK on at most this many rows of the file
+IK_ROWS = 20000
 # colour of a limb without an actuator (a passive constraining limb)
 PASSIVE_COLOR = "#A3A3A3"
 
@@ -330,8 +332,11 @@ def _animation(model, t, task, u, kinds):
     fi = np.unique(np.round(np.linspace(0, N - 1, n_frames)).astype(int))
     from seapkm.solve import SolveError
 
+    # the IK on every row (at most IK_ROWS, always the frames): the warm start follows the motion
+    stride = max(1, math.ceil(N / IK_ROWS))
+    rows = np.union1d(np.arange(0, N, stride), fi)
     try:
-        q = limb_joint_values(model, task)[fi]  # all rows: the warm start follows the motion
+        q = limb_joint_values(model, task[rows])[np.searchsorted(rows, fi)]
     except SolveError as e:
         raise SolveError(f"3D view: cannot rebuild the joint positions of the model {model.name!r} from the task "
                          f"coordinates of the file ({e}); is it the model the file was solved with?") from None

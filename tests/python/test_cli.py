@@ -389,3 +389,35 @@ def test_report_of_a_simulation_folder(tmp_path, capsys):
     # an offset of the wrong length names the model's task coordinates
     code, _, err = _run(capsys, "simulate", model_path, traj_path, "--offset", "0", "0", "--out", out)
     assert code == EXIT_INPUT and "[x, y, c]" in _one_line_error(err, "simulate")
+
+
+def test_quiet_and_json_summaries(tmp_path, capsys):
+    # --quiet prints nothing on success; --json one JSON document with the same numbers as the text
+    import json
+
+    model_path, traj_path = example_paths("delta_3ruu", "delta_pick")
+    traj = short_trajectory(traj_path, tmp_path)
+    code, out, err = _run(capsys, "solve", model_path, traj, "--out", tmp_path / "q", "--quiet")
+    assert code == EXIT_OK and out == "" and err == ""
+    assert (tmp_path / "q" / "results.csv").is_file()
+    code, out, err = _run(capsys, "solve", model_path, traj, "--out", tmp_path / "j", "--json")
+    assert code == EXIT_OK, err
+    d = json.loads(out)
+    r = seapkm.solve(seapkm.load_model(model_path), seapkm.load_trajectory(traj))
+    assert d["samples"] == len(r.t) and d["task"] == ["x", "y", "z"]
+    peak = next(row for row in d["summary"] if row["label"] == "peak |u|")
+    assert peak["unit"] == "N m" and abs(peak["value"] - np.abs(r.u).max()) < 1e-12 * np.abs(r.u).max()
+    assert [a["name"] for a in d["actuators"]] == ["limb1", "limb2", "limb3"]
+    assert all(a["type"] == "revolute" and a["units"]["force"] == "N m" for a in d["actuators"])
+    code, out, _ = _run(capsys, "check", model_path, traj, "--json")
+    d = json.loads(out)
+    assert code == EXIT_OK and d["trajectory"]["ok"] is True and d["model"]["task"] == ["x", "y", "z"]
+    assert len(d["trajectory"]["limbs"]) == 3
+    # a failing trajectory: exit code 1, ok false with the message, still one JSON document
+    far = _write(tmp_path / "far.yaml", {"seapkm": 1, "kind": "point-to-point", "rate": 50, "durations": [1.0],
+                                         "waypoints": [[0, 0, 0], [0, 0, -0.6]]})
+    code, out, _ = _run(capsys, "check", model_path, far, "--json")
+    d = json.loads(out)
+    assert code == EXIT_FAILED and d["trajectory"]["ok"] is False and "t = " in d["trajectory"]["error"]
+    code, out, err = _run(capsys, "check", model_path, far, "--quiet")
+    assert code == EXIT_FAILED and out == ""
