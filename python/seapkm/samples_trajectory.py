@@ -41,6 +41,59 @@ def estimate_noise(y: np.ndarray) -> float:
     return float(mad / 0.6745 / np.sqrt(20.0))
 
 
+MAX_CSV_BYTES = 1 << 30  # 1 GiB: ~10^7 rows of 7 columns in full precision
+
+
+def read_samples_csv(path: str):
+    """(header names, (N, C) float array) of a samples CSV, or a ValueError naming the file and
+    row. Only regular files of at most MAX_CSV_BYTES are read, and no error quotes their contents
+    (a wrong path, e.g. to /dev/zero or /etc/passwd, must not stream or leak)."""
+    import stat
+
+    try:
+        st = os.stat(path)
+    except OSError as e:
+        fail("file", f"cannot read {path} ({e.strerror})")
+    if not stat.S_ISREG(st.st_mode):
+        fail("file", f"{path} is not a regular file")
+    if st.st_size > MAX_CSV_BYTES:
+        fail("file", f"{path} is {st.st_size / 2**30:.1f} GiB, above the 1 GiB limit of a samples file")
+    try:
+        with open(path, "rb") as f:
+            raw = f.read()
+    except OSError as e:
+        fail("file", f"cannot read {path} ({e.strerror})")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as e:
+        fail("file", f"{path} is not UTF-8 text (byte {e.start})")
+    lines = text.splitlines()
+    if not lines:
+        fail("file", f"{path} is empty (expected a header row and samples)")
+    header = [h.strip() for h in lines[0].split(",")]
+    rows = [line for line in lines[1:] if line.strip()]
+    if not rows:
+        fail("file", f"{path} has a header but no samples")
+    try:  # fast path; on any problem the loop below finds the row and says what is wrong with it
+        import io
+
+        data = np.loadtxt(io.StringIO("\n".join(rows)), delimiter=",", ndmin=2)
+        if data.shape == (len(rows), len(header)):
+            return header, data
+    except ValueError:
+        pass
+    data = np.empty((len(rows), len(header)))
+    for i, line in enumerate(rows):
+        cells = line.split(",")
+        if len(cells) != len(header):
+            fail("file", f"{path}: row {i + 2} has {len(cells)} columns, the header {len(header)}")
+        try:
+            data[i] = [float(c) for c in cells]
+        except ValueError:
+            fail("file", f"{path}: row {i + 2} is not all numbers")
+    return header, data
+
+
 class SamplesTrajectory(Trajectory):
     """Quintic smoothing-spline fit of sampled task coordinates.
 
@@ -150,14 +203,7 @@ class SamplesTrajectory(Trajectory):
                  f"({'1 + ' + str(len(coordinates)) if coordinates else '2 to 7'} names)")
         if "degree" in d and d["degree"] != 5:
             fail("degree", "only quintic (degree 5) fits are supported: C^4 is needed for d2u")
-        try:
-            with open(path, encoding="utf-8") as f:
-                header = f.readline().strip().split(",")
-            data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-        except OSError as e:
-            fail("file", f"cannot read {path} ({e.strerror})")
-        except ValueError as e:
-            fail("file", f"{path}: not a numeric CSV ({e})")
+        header, data = read_samples_csv(path)
         header = [h.strip() for h in header]
         idx = []
         for c in columns:

@@ -122,3 +122,28 @@ def test_cutoff_and_smoothing_are_exclusive():
     t = np.linspace(0, 1, 50)
     with pytest.raises(ValueError, match="cutoff"):
         SamplesTrajectory(t, np.zeros((50, 6)), rate=10, smoothing=1.0, cutoff=2.0)
+
+
+@pytest.mark.parametrize("content,expect", [
+    (b"\xff\xfe\x00binary\x00", "not UTF-8"),
+    (b"", "empty"),
+    (b"t,x,y,z,a,b,c\n", "no samples"),
+    (b"t,x,y,z,a,b,c\n0,1,2\n", "row 2 has 3 columns"),
+    (b"t,x,y,z,a,b,c\n0,0,0,0,0,0,0\nsecret-token,0,0,0,0,0,0\n", "row 3 is not all numbers"),
+])
+def test_hostile_samples_files_give_clean_errors_without_echoing_contents(tmp_path, content, expect):
+    (tmp_path / "m.csv").write_bytes(content)
+    (tmp_path / "t.yaml").write_text("seapkm: 1\nkind: samples\nfile: m.csv\nrate: 100\n", encoding="utf-8")
+    with pytest.raises(seapkm.TrajectoryError) as info:
+        seapkm.load_trajectory(tmp_path / "t.yaml")
+    msg = str(info.value)
+    assert expect in msg and "secret-token" not in msg and "\n" not in msg, msg
+
+
+def test_samples_file_must_be_a_regular_file(tmp_path):
+    (tmp_path / "t.yaml").write_text("seapkm: 1\nkind: samples\nfile: /dev/zero\nrate: 100\n", encoding="utf-8")
+    with pytest.raises(seapkm.TrajectoryError, match="not a regular file"):
+        seapkm.load_trajectory(tmp_path / "t.yaml")
+    (tmp_path / "t.yaml").write_text(f"seapkm: 1\nkind: samples\nfile: {tmp_path}\nrate: 100\n", encoding="utf-8")
+    with pytest.raises(seapkm.TrajectoryError, match="not a regular file"):
+        seapkm.load_trajectory(tmp_path / "t.yaml")
