@@ -132,6 +132,8 @@ def read_results(path: str, model=None) -> ResultsTable:
     try:
         with open(path, encoding="utf-8") as f:
             header = f.readline().strip()
+            while header.startswith("#"):  # comment lines before the header (e.g. actuator names)
+                header = f.readline().strip()
             data = np.loadtxt(f, delimiter=",", ndmin=2, comments="#")
     except OSError as e:
         raise ValueError(f"{path}: cannot read the results file ({e.strerror})") from None

@@ -278,3 +278,14 @@ def test_any_model_writes_non_blank_plots_and_a_report(any_model):
     # the task plots show the model's coordinates only
     shown = [s["name"] for p in data["plots"] if p["id"].startswith("task_") for s in p["series"]]
     assert shown == model.task
+
+
+def test_read_results_skips_comment_lines(tmp_path, solved):
+    # a comment line before or after the header (e.g. naming the actuators by limb) is not data
+    folder, model, r, _ = solved
+    lines = open(os.path.join(folder, "results.csv")).read().splitlines()
+    path = tmp_path / "results.csv"
+    path.write_text("\n".join(["# actuators: " + " ".join(model.actuator_names), lines[0], "# units: SI"]
+                              + lines[1:]) + "\n")
+    table = read_results(str(path), model)
+    assert np.array_equal(table.u, r.u)
