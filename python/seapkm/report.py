@@ -364,6 +364,30 @@ def _animation(model, t, task, u, kinds):
     return anim, limbs
 
 
+# units of the actuator parameters per joint type
+PARAMETER_UNITS = {
+    "prismatic": {"limit": "m", "K": "N/m", "M_m": "kg", "D_m": "N s/m"},
+    "revolute": {"limit": "rad", "K": "N m/rad", "M_m": "kg m²", "D_m": "N m s/rad"},
+}
+
+
+def _model_actuators(model) -> dict:
+    """The model's actuator parameters, each with its unit (the Model card's table)."""
+    from seapkm.plots import actuator_color
+
+    rows = []
+    for i, (l, k) in enumerate(model.actuators):
+        kind = model.joint_types[l][k]
+        U = PARAMETER_UNITS[kind]
+        lo, hi = model.joint_limits(l)[k]
+        rows.append({"name": model.actuator_names[i], "color": actuator_color(i),
+                     "joint": f"{model.limb_names[l]} joint {k} ({kind})",
+                     "cells": [[f"{lo:.4g} … {hi:.4g}", U["limit"]], [float(f"{model.stiffness[i]:.5g}"), U["K"]],
+                               [float(f"{model.motor_inertia[i]:.5g}"), U["M_m"]],
+                               [float(f"{model.motor_damping[i]:.5g}"), U["D_m"]]]})
+    return {"columns": ["limits", "K", "M_m", "D_m"], "rows": rows}
+
+
 def _report_data(table, model, trajectory_note=""):
     from seapkm.plots import UNITS, actuator_color, kind_groups
 
@@ -460,7 +484,7 @@ def _report_data(table, model, trajectory_note=""):
         "summary": [{"label": a, "value": float(f"{b:.5g}"), "unit": c} for a, b, c in rows],
         "per_actuator": {"columns": ["θ range", "peak |u|", "peak |du|", "peak |d2u|", "peak |τ|",
                                      "peak |q_m − θ|"], "rows": per_actuator},
-        "model_summary": model.summary(),
+        "model_summary": model.summary(), "model_actuators": _model_actuators(model),
     }
 
 
@@ -586,7 +610,7 @@ def _simulation_data(sim, model, note=""):
         "plot_t": _round(t[pi], 6), "plots": plots,
         "summary": [{"label": a, "value": float(f"{b:.5g}"), "unit": c} for a, b, c in summary],
         "per_actuator": {"columns": ["q_m range", "peak |u|", "peak |τ|", "peak |dq_m|"], "rows": rows},
-        "model_summary": model.summary(),
+        "model_summary": model.summary(), "model_actuators": _model_actuators(model),
     }
 
 

@@ -242,6 +242,11 @@ def test_example_report_view_and_plots(example_page):
         part = img[y0:y0 + int(b["height"]), x0:x0 + int(b["width"])]
         assert part.size > 0 and part.std() > 0.02, k
     assert pg.locator("#per-actuator tr").count() == 1 + model.n_actuators
+    # the model's actuator parameters, each with its unit per joint type
+    params = pg.inner_text("#model-actuators")
+    assert pg.locator("#model-actuators tr").count() == 1 + model.n_actuators
+    for kind, unit in (("prismatic", "N/m"), ("revolute", "N m/rad")):
+        assert (unit in params) == (kind in model.actuated_types), (kind, params)
     assert pg.console_errors == []
 
 

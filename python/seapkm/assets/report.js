@@ -78,20 +78,25 @@
     var v = el("div", "value", fmt(r.value, 4)); v.appendChild(el("span", "unit", r.unit)); t.appendChild(v);
     tiles.appendChild(t);
   });
-  // per-actuator table: the peaks of each actuator (the tiles give the overall peaks)
-  var pa = document.getElementById("per-actuator"), head = el("tr");
-  ["actuator", "joint"].concat(D.per_actuator.columns).forEach(function (c) { head.appendChild(el("th", null, c)); });
-  pa.appendChild(head);
-  D.per_actuator.rows.forEach(function (r) {
-    var tr = el("tr"), name = el("td", "name"), sw = el("span", "swatch");
-    sw.style.background = r.color; name.appendChild(sw); name.appendChild(document.createTextNode(r.name));
-    tr.appendChild(name); tr.appendChild(el("td", "joint", r.joint));
-    r.cells.forEach(function (c) {
-      var td = el("td", "v", typeof c[0] === "number" ? fmt(c[0], 4) : c[0]);
-      td.appendChild(el("span", "unit", " " + c[1])); tr.appendChild(td);
+  // per-actuator tables: the peaks of each actuator (the tiles give the overall peaks) and the
+  // actuator parameters of the model, each number with its unit
+  function actuatorTable(table, spec) {
+    var head = el("tr");
+    ["actuator", "joint"].concat(spec.columns).forEach(function (c) { head.appendChild(el("th", null, c)); });
+    table.appendChild(head);
+    spec.rows.forEach(function (r) {
+      var tr = el("tr"), name = el("td", "name"), sw = el("span", "swatch");
+      sw.style.background = r.color; name.appendChild(sw); name.appendChild(document.createTextNode(r.name));
+      tr.appendChild(name); tr.appendChild(el("td", "joint", r.joint));
+      r.cells.forEach(function (c) {
+        var td = el("td", "v", typeof c[0] === "number" ? fmt(c[0], 4) : c[0]);
+        td.appendChild(el("span", "unit", " " + c[1])); tr.appendChild(td);
+      });
+      table.appendChild(tr);
     });
-    pa.appendChild(tr);
-  });
+  }
+  actuatorTable(document.getElementById("per-actuator"), D.per_actuator);
+  if (D.model_actuators) actuatorTable(document.getElementById("model-actuators"), D.model_actuators);
   document.getElementById("model-summary").textContent = D.model_summary;
 
   // live force bars: identity colour per actuator, length |u| on the scale of its kind
