@@ -41,3 +41,7 @@ __all__ += [
     "anchors_on_circle", "hexapod_anchor_angles", "Solver", "SolverOptions", "Results", "SolveError", "solve", "Trajectory", "Sinusoid",
     "PointToPoint", "TrajectoryError", "load_trajectory", "trajectory_from_dict",
 ]
+
+from seapkm.urdf import model_from_urdf, model_to_urdf  # noqa: E402  (needs yourdfpy only when called: [urdf] extra)
+
+__all__ += ["model_from_urdf", "model_to_urdf"]

@@ -417,6 +417,9 @@ def build_parser() -> argparse.ArgumentParser:
     mj.add_argument("--out", required=True, metavar="FILE")
     mj.set_defaults(func=cmd_export_mjcf)
 
+    from seapkm.urdf import register_cli as add_urdf_parsers  # import-urdf / export-urdf (seapkm.urdf)
+
+    add_urdf_parsers(sub)
     from seapkm.design_run import add_design_parser  # `seapkm design`: SEA design studies (docs/design.md)
 
     add_design_parser(sub)
