@@ -626,6 +626,7 @@ def _build(tree, cl, clabel):
     iterations = 0
     if r0 > _CLOSED_TOL:
         h = 1e-7
+        best, stalled = r0, 0
         for iterations in range(1, 101):
             J = np.empty((r.size, z.size))
             for k in range(z.size):
@@ -633,9 +634,17 @@ def _build(tree, cl, clabel):
                 e[k] = h
                 J[:, k] = (residual(z + e) - residual(z - e)) / (2 * h)
             dz = np.linalg.lstsq(J, -r, rcond=1e-10)[0]
+            step = np.max(np.abs(dz))
+            if step > 0.5:  # at most 0.5 rad (or m) per iteration: stay in the assembly mode nearest home
+                dz *= 0.5 / step
             z = z + dz
             r = residual(z)
-            if np.max(np.abs(r)) < _NEWTON_TOL or np.max(np.abs(dz)) < 1e-15:
+            rn = float(np.max(np.abs(r)))
+            if rn < _NEWTON_TOL * 1e-2 or step < 1e-15:
+                break
+            stalled = stalled + 1 if rn > 0.5 * best else 0
+            best = min(best, rn)
+            if stalled >= 20:
                 break
         r1 = float(np.max(np.abs(r)))
         if not np.isfinite(r1) or r1 > _ACCEPT_TOL:
@@ -712,9 +721,18 @@ def _build(tree, cl, clabel):
     spec = {"seapkm": 1, "name": str(cl.get("name", getattr(tree, "robot_name", None) or "urdf-model")),
             "gravity": gravity, "platform": platform, "limbs": limbs_out, "actuators": actuators,
             "description": f"imported from {os.path.basename(W)} with {os.path.basename(clabel)} by seapkm import-urdf"}
+    spec = _no_negative_zero(spec)
     info = {"home": {n: float(qq.get(n, 0.0)) for n in owner}, "residual_before": r0, "residual_after": r1,
             "newton_iterations": iterations}
     return spec, info
+
+
+def _no_negative_zero(x):
+    if isinstance(x, dict):
+        return {k: _no_negative_zero(v) for k, v in x.items()}
+    if isinstance(x, list):
+        return [_no_negative_zero(v) for v in x]
+    return x + 0.0 if isinstance(x, float) else x
 
 
 # -- export ----------------------------------------------------------------------------------------
@@ -728,6 +746,20 @@ def _frame_z(axis) -> np.ndarray:
     if np.allclose(z, [0, 0, 1], atol=0, rtol=0):
         R = np.eye(3)
     return R
+
+
+def _clean(a, scale=None):
+    """Rounding noise (below 1e-14 of the array's scale, or of 1 m for positions) written as 0."""
+    a = np.array(a, float)
+    tol = 1e-14 * (np.max(np.abs(a)) if scale is None else scale)
+    a[np.abs(a) < tol] = 0.0
+    return a + 0.0  # no -0.0
+
+
+def _clean_pose(T):
+    T = np.array(T, float)
+    T[:3, 3] = _clean(T[:3, 3], 1.0)
+    return T
 
 
 def model_to_urdf(model: Pkm) -> tuple[str, dict]:
@@ -777,7 +809,7 @@ def model_to_urdf(model: Pkm) -> tuple[str, dict]:
                 kind = "continuous"
             else:
                 limit = Y.Limit(effort=0.0, velocity=0.0, lower=lo, upper=hi)
-            joints.append(Y.Joint(name=jname, type=kind, parent=parent, child=child, origin=_inv(T_prev) @ Tk,
+            joints.append(Y.Joint(name=jname, type=kind, parent=parent, child=child, origin=_clean_pose(_inv(T_prev) @ Tk),
                                   axis=np.array([0.0, 0.0, 1.0]), limit=limit))
             inertial = None
             m = float(b.get("mass", 0.0))
@@ -785,7 +817,7 @@ def model_to_urdf(model: Pkm) -> tuple[str, dict]:
             if m != 0.0 or np.any(I):
                 c = np.asarray(b.get("com", [0, 0, 0]), float)
                 R = Tk[:3, :3]
-                inertial = Y.Inertial(origin=_pose(p=R.T @ (c - o)), mass=m, inertia=R.T @ I @ R)
+                inertial = Y.Inertial(origin=_pose(p=_clean(R.T @ (c - o), 1.0)), mass=m, inertia=_clean(R.T @ I @ R))
             links.append(Y.Link(name=child, inertial=inertial))
             if j.get("actuated", False):
                 a = {"stiffness": float(model.stiffness[act_index]), "motor_inertia": float(model.motor_inertia[act_index]),
@@ -805,12 +837,12 @@ def model_to_urdf(model: Pkm) -> tuple[str, dict]:
     links.append(Y.Link(name=plat, inertial=inertial))
     lname0, cut0, T0 = terminal[0]
     joints.append(Y.Joint(name=unique(f"{plat}_fixed", joint_names, "platform_fixed"), type="fixed", parent=cut0,
-                          child=plat, origin=_inv(T0) @ Tp))
+                          child=plat, origin=_clean_pose(_inv(T0) @ Tp)))
     for lname, cut, Tc in terminal:
         meet = unique(f"{plat}_{lname}", link_names, f"platform_{lname}")
         links.append(Y.Link(name=meet))
         joints.append(Y.Joint(name=unique(f"{meet}_fixed", joint_names, f"{meet}_fixed"), type="fixed", parent=plat,
-                              child=meet, origin=_inv(Tp) @ Tc))
+                              child=meet, origin=_clean_pose(_inv(Tp) @ Tc)))
         closures_limbs.append({"name": lname, "link": cut, "meets": meet})
     robot = Y.Robot(name=model.name, links=links, joints=joints)
     xml = Y.URDF(robot=robot, build_scene_graph=False, load_meshes=False).write_xml().getroot()
