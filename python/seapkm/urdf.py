@@ -528,12 +528,18 @@ def _build(tree, cl, clabel):
         where = f"limbs[{i}]"
         if isinstance(li, str):
             li = {"link": li}
-        _keys(li, {"name", "link", "meets"}, f"{clabel}: {where}")
+        _keys(li, {"name", "link", "meets", "joint"}, f"{clabel}: {where}")
         cut = link_named(li.get("link"), f"{where}.link")
         lname = str(li.get("name", f"limb{i + 1}"))
         meets = link_named(li["meets"], f"{where}.meets") if "meets" in li else None
         if meets is not None and group[meets] != pgroup:
             _fail(f"{clabel}: {where}.meets: link '{meets}' is not fixed to the platform link '{plat}'")
+        closure = li.get("joint", "weld")
+        if closure not in ("weld", "spherical"):
+            _fail(f"{clabel}: {where}.joint: expected 'weld' (default) or 'spherical', got {closure!r}")
+        if closure == "spherical" and group[cut] == pgroup:
+            _fail(f"{clabel}: {where}.joint: a spherical closure joins a limb link to the platform, but '{cut}' is "
+                  f"fixed to the platform")
         path = []
         node = cut
         while node != tree.root:
@@ -559,7 +565,7 @@ def _build(tree, cl, clabel):
                 _fail(f"{clabel}: {where} ({lname}): joint '{j.name}' is also in limb '{owner[j.name]}': limbs are "
                       f"separate chains from the base")
             owner[j.name] = lname
-        limbs.append({"name": lname, "cut": cut, "meets": meets, "path": path})
+        limbs.append({"name": lname, "cut": cut, "meets": meets, "path": path, "closure": closure})
     names = [l["name"] for l in limbs]
     if len(set(names)) != len(names):
         _fail(f"{clabel}: limbs: limb names must be unique")
@@ -605,7 +611,7 @@ def _build(tree, cl, clabel):
         T0 = tree.poses(q)
         free0 = T0[plat]
     passive = [j.name for l in limbs for j in l["path"] if j.name not in acts]
-    pairs = [(l["cut"], l["meets"], l["name"]) for l in limbs if l["meets"] is not None]
+    pairs = [(l["cut"], l["meets"], l["name"], l["closure"]) for l in limbs if l["meets"] is not None]
     n_free = 6 if placeholder is not None else 0
 
     def unpack(z):
@@ -615,10 +621,18 @@ def _build(tree, cl, clabel):
         free = {plat: free0 @ _exp(z[len(passive):])} if placeholder is not None else None
         return qq, free
 
-    def residual(z):
+    def residuals(z):
+        """Per pair: the cut frame in the meets frame (weld: 6 rows; spherical: the origin, 3 rows)."""
         qq, free = unpack(z)
         T = tree.poses(qq, free)
-        return np.concatenate([_log(_inv(T[b]) @ T[a]) for a, b, _ in pairs]) if pairs else np.zeros(0)
+        out = []
+        for a, b, _, kind in pairs:
+            E = _inv(T[b]) @ T[a]
+            out.append(E[:3, 3] if kind == "spherical" else _log(E))
+        return out
+
+    def residual(z):
+        return np.concatenate(residuals(z)) if pairs else np.zeros(0)
 
     z = np.zeros(len(passive) + n_free)
     r = residual(z)
@@ -648,7 +662,7 @@ def _build(tree, cl, clabel):
                 break
         r1 = float(np.max(np.abs(r)))
         if not np.isfinite(r1) or r1 > _ACCEPT_TOL:
-            k = int(np.argmax(np.abs(r))) // 6 if np.isfinite(r1) else 0
+            k = int(np.argmax([np.max(np.abs(x)) if np.all(np.isfinite(x)) else np.inf for x in residuals(z)]))
             _fail(f"{clabel}: the loops do not close at home: limb '{pairs[k][2]}' ('{pairs[k][0]}' against "
                   f"'{pairs[k][1]}') is {r1:.3g} m or rad apart after {iterations} Newton iterations on the passive "
                   f"joints; give a home configuration closer to an assembled pose (home: {{JOINT: value}})")
@@ -708,6 +722,19 @@ def _build(tree, cl, clabel):
                 inertia_m.append(a["motor_inertia"])
                 damping.append(a.get("motor_damping", 0.0))
                 weights.append(a.get("weight", 1.0))
+        if l["closure"] == "spherical":
+            # three revolutes through the cut link's origin along the meets frame's x, y, z axes (the
+            # cut link's own axes without meets); massless between them, the last body is the platform
+            Ts = T[l["meets"]] if l["meets"] is not None else T[l["cut"]]
+            used = set(tree.joints) | {js["name"] for js in joints}
+            for k in range(3):
+                name = f"{l['name']}_s{k + 1}"
+                while name in used:
+                    name += "_"
+                used.add(name)
+                joints.append({"name": name, "type": "revolute", "axis": [float(x) for x in Ts[:3, k]],
+                               "point": [float(x) for x in T[l["cut"]][:3, 3]]})
+                bodies.append({"mass": 0.0})
         limbs_out.append({"name": l["name"], "joints": joints, "bodies": bodies})
     actuators = {"stiffness": stiffness, "motor_inertia": inertia_m, "motor_damping": damping}
     if redundancy is not None:

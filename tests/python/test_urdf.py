@@ -149,6 +149,35 @@ def test_platform_on_a_placeholder_joint_is_free(kind):
     _assert_same("planar_3rrr", "planar_3rrr_circle", model, tol=1e-9)
 
 
+def test_spherical_closure_adds_the_s_joint():
+    """Stewart legs written as U-P chains ending in a tip link at the S centre (a frequent URDF form), the
+    platform free on a floating joint at a wrong pose, each leg closed by `joint: spherical` on its
+    `meets` frame: the import adds the three S revolutes, Newton assembles the platform, the legs are
+    recognised as UPS and the forces are the torso's."""
+    root = _torso_root()
+    for j in list(root.findall("joint")):
+        if j.get("name")[-3:] in ("_j5", "_j6"):
+            root.remove(j)
+        elif j.get("name")[-3:] == "_j4":  # keep b4 as a tip link fixed at the S centre
+            j.set("type", "fixed")
+            j.remove(j.find("axis"))
+    for link in list(root.findall("link")):
+        if link.get("name")[-3:] in ("_b5", "_b6"):
+            root.remove(link)
+    joint = root.find("joint[@name='platform_fixed']")
+    joint.set("type", "floating")
+    joint.find("parent").set("link", "base")
+    joint.find("origin").set("xyz", "0.003 -0.002 0.29")
+    joint.find("origin").set("rpy", "0.02 0 0")
+    closures = yaml.safe_load(open(TORSO_CLOSURES))
+    for i, limb in enumerate(closures["limbs"]):
+        limb.update({"link": f"leg{i + 1}_b4", "joint": "spherical"})
+    model = model_from_urdf(etree.tostring(root), closures)
+    assert model.urdf_info["newton_iterations"] > 0 and model.limb_is_ups == [True] * 6
+    assert [j["name"] for j in model.spec["limbs"][0]["joints"]][3:] == ["leg1_s1", "leg1_s2", "leg1_s3"]
+    _assert_same("recupera_torso", "torso_rehab", model, tol=1e-9)
+
+
 # -- fixed joints: merged inertia ------------------------------------------------------------------
 PENDULUM = """<?xml version="1.0"?>
 <robot name="pendulum">
