@@ -19,7 +19,11 @@ movable joints from the root down to its *cut link*. The platform link is either
 
 Each limb's cut link is welded to the platform: with ``meets: LINK`` (a link fixed to the
 platform) the cut link's frame must coincide with that link's frame; without ``meets`` the cut link
-keeps the relative pose it has at home (the URDF then states the closed configuration). Limbs
+keeps the relative pose it has at home (the URDF then states the closed configuration). With
+``joint: spherical`` only the two frames' origins must coincide: the limb ends in a ball joint
+there, added to the model as three revolutes through that point along the ``meets`` frame's x, y,
+z axes (the chain is singular only when the middle one has turned by 90 deg; a Stewart leg written
+as a U-P chain with a tip link at the S centre is closed this way). Limbs
 hanging from the platform, shared joints, mimic joints and movable joints that belong to no limb
 are rejected with the joint's name.
 
@@ -468,9 +472,25 @@ def model_from_urdf(urdf, closures) -> Pkm:
     try:
         model = Pkm(spec, source=label)
     except ModelError as e:
-        _fail(f"{label} with {clabel}: the model built from them is not valid: {e}")
+        _fail(f"{label} with {clabel}: the model built from them is not valid: {_urdf_names(str(e), spec)}")
     model.urdf_info = info
     return model
+
+
+def _urdf_names(message, spec):
+    """Add the URDF element to the model field paths of a loader message (limbs[0].bodies[1] -> link)."""
+    import re
+
+    def name(m):
+        limb = spec["limbs"][int(m.group(1))] if int(m.group(1)) < len(spec["limbs"]) else None
+        items = limb[m.group(2)] if limb else []
+        k = int(m.group(3))
+        if k >= len(items) or "name" not in items[k]:
+            return m.group(0)
+        what = "link" if m.group(2) == "bodies" else "joint"
+        return f"{m.group(0)} (URDF {what} '{items[k]['name']}')"
+
+    return re.sub(r"limbs\[(\d+)\]\.(bodies|joints)\[(\d+)\]", name, message, count=1)
 
 
 def _build(tree, cl, clabel):

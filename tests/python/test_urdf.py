@@ -330,6 +330,10 @@ def _bad_urdf_cases():
          "joint 'leg1_j1': type 'hinge' is not a URDF joint type"),
         ("zero axis", lambda r: _edit(r, "joint[@name='leg5_j2']/axis", "xyz", "0 0 0"),
          "joint 'leg5_j2' <axis xyz>: zero axis"),
+        ("inertia not positive", lambda r: _edit(r, "link[@name='leg1_b2']/inertial/inertia", "ixx", "-0.5"),
+         "limbs[0].bodies[1] (URDF link 'leg1_b2').inertia: not positive semidefinite"),
+        ("home outside the limits", lambda r: _edit(r, "joint[@name='leg1_j3']/limit", "lower", "0.01"),
+         "joint 'leg1_j3': its home value 0 is outside its limits [0.01, 0.045]"),
     ]
 
 
