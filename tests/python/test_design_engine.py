@@ -247,7 +247,7 @@ def test_rerun_computes_only_what_is_missing(folder, local_run, cluster):
     assert len(run.table) == 60
 
 
-def test_unreachable_motion_makes_every_design_infeasible(folder, cluster):
+def test_unreachable_motion_makes_every_design_infeasible(folder, cluster, capsys):
     d = folder / "unreachable"
     d.mkdir()
     (d / "ok.yaml").write_text(yaml.safe_dump(_motion(0, duration=1.0, rate=200)))
@@ -255,7 +255,9 @@ def test_unreachable_motion_makes_every_design_infeasible(folder, cluster):
     far["offset"] = [0, 0, 0.2, 0, 0, 0]  # 0.2 m up: beyond the +-45 mm stroke
     (d / "far.yaml").write_text(yaml.safe_dump(far))
     out = str(folder / "unreachable_out")
-    run = design(_study(str(folder), motions_dir="unreachable"), out, scheduler=cluster.address, progress=False)
+    run = design(_study(str(folder), motions_dir="unreachable"), out, scheduler=cluster.address, progress=True)
+    err = capsys.readouterr().err
+    assert "design [" in err and "2/2 tasks" in err and "ETA" in err  # the progress bar
     T = run.table
     assert not T.feasible.any() and run.recommended is None
     assert set(T.limiting) == {"unreachable"}
