@@ -390,8 +390,8 @@ def _build_model(study, spec, where):
 
     try:
         return model_from_dict(spec)
-    except (ModelError, ValueError, TypeError) as e:
-        _fail(where, f"the model is invalid: {e}")
+    except (ModelError, ValueError, TypeError, IndexError, KeyError, AttributeError) as e:
+        _fail(where, f"the model is invalid: {str(e).splitlines()[0] if str(e) else type(e).__name__}")
 
 
 def study_from_dict(d: dict, base_dir: str = ".", extra_motions=(), model_path=None) -> Study:
@@ -561,8 +561,8 @@ def study_from_dict(d: dict, base_dir: str = ".", extra_motions=(), model_path=N
 def _try_spec(s, g):
     try:
         return s.model_spec(g)
-    except (ValueError, TypeError, ZeroDivisionError, FloatingPointError) as e:
-        _fail("builder.parameters", f"the builder failed: {e}")
+    except (ValueError, TypeError, IndexError, KeyError, AttributeError, ZeroDivisionError, FloatingPointError) as e:
+        _fail("builder.parameters", f"the builder failed: {str(e).splitlines()[0] if str(e) else type(e).__name__}")
 
 
 def load_study(path: str, extra_motions=(), model_path=None) -> Study:

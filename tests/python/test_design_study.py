@@ -180,6 +180,10 @@ HOSTILE_BUILDER = [
     ({"parameters": {**BUILDER["parameters"], "platform_mass": "heavy"}}, "builder.parameters: "),
     ({"type": "delta", **BUILDER}, "builder.type: expected 'gough-stewart'"),
     ("hexapod", "builder: expected a mapping"),
+    ({"parameters": {**BUILDER["parameters"], "leg_names": ["a"]}}, "builder.parameters: the builder failed"),
+    ({"parameters": {**BUILDER["parameters"], "platform_inertia": 5}}, "builder.parameters: "),
+    ({"parameters": {**BUILDER["parameters"], "stroke": [0.1, -0.1]}}, "builder.parameters: the model is invalid"),
+    ({"parameters": {**BUILDER["parameters"], "gravity": "down"}}, "builder.parameters: "),
 ]
 
 
