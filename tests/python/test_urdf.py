@@ -11,20 +11,19 @@ or axis gives 1e-3 or more.
 
 from __future__ import annotations
 
-import copy
 import os
 
 import numpy as np
 import pytest
 import yaml
-from lxml import etree
 
-import seapkm
-from pkm_references import ROOT, TORSO_MODEL, TRAJ_DIR
-from seapkm.cli import EXIT_INPUT, EXIT_OK, main
-from seapkm.urdf import UrdfError, combine_inertials, model_from_urdf, model_to_urdf
+pytest.importorskip("yourdfpy")  # the [urdf] extra (it brings lxml)
+from lxml import etree  # noqa: E402
 
-pytest.importorskip("yourdfpy")
+import seapkm  # noqa: E402
+from pkm_references import ROOT, TRAJ_DIR  # noqa: E402
+from seapkm.cli import EXIT_INPUT, EXIT_OK, main  # noqa: E402
+from seapkm.urdf import UrdfError, combine_inertials, model_from_urdf, model_to_urdf  # noqa: E402
 
 URDF_DIR = os.path.join(ROOT, "examples", "urdf")
 TORSO_URDF = os.path.join(URDF_DIR, "recupera_torso.urdf")
