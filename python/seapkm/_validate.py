@@ -17,6 +17,12 @@ def check_finite(a: np.ndarray, where: str) -> None:
         fail(where, f"non-finite value at index {tuple(int(i) for i in bad)}")
 
 
+def _short(value) -> str:
+    """repr of a value for an error message, cut to 60 characters."""
+    r = repr(value)
+    return r if len(r) <= 60 else r[:57] + "..."
+
+
 def as_vector(value, n: int, where: str, allow_inf: bool = False) -> np.ndarray:
     """A length-n float vector, or a ValueError naming `where`."""
     if isinstance(value, (str, bytes, dict)) or value is None:
@@ -29,8 +35,11 @@ def as_vector(value, n: int, where: str, allow_inf: bool = False) -> np.ndarray:
         fail(where, f"expected {n} numbers, got {len(items)}")
     for item in items:
         if isinstance(item, bool) or not isinstance(item, (numbers.Real, np.floating, np.integer)):
-            fail(where, f"expected {n} numbers, got {item!r}")
-    a = np.asarray(items, dtype=float)
+            fail(where, f"expected {n} numbers, got {_short(item)}")
+    try:
+        a = np.asarray(items, dtype=float)
+    except OverflowError:
+        fail(where, "a number too large for a double")
     if allow_inf:
         if np.any(np.isnan(a)):
             fail(where, "NaN value")
@@ -52,8 +61,11 @@ def as_matrix3(value, where: str) -> np.ndarray:
 
 def as_number(value, where: str, positive: bool = False, nonnegative: bool = False) -> float:
     if isinstance(value, bool) or not isinstance(value, (numbers.Real, np.floating, np.integer)):
-        fail(where, f"expected a number, got {value!r}")
-    x = float(value)
+        fail(where, f"expected a number, got {_short(value)}")
+    try:
+        x = float(value)
+    except OverflowError:
+        fail(where, "a number too large for a double")
     if not np.isfinite(x):
         fail(where, "not finite")
     if positive and not x > 0:

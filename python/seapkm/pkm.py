@@ -87,6 +87,9 @@ class Pkm:
         version = _require(d, "seapkm", "")
         if version != 1:
             fail("seapkm", f"unsupported format version {version!r} (this library reads version 1)")
+        for key in ("name", "description", "notes"):
+            if key in d and not isinstance(d[key], str):
+                fail(key, "expected a string")
         self.name = str(d.get("name", "pkm"))
         self.gravity = as_vector(d.get("gravity", [0.0, 0.0, -9.81]), 3, "gravity")
 
@@ -121,6 +124,8 @@ class Pkm:
             if len(bodies) != len(joints):
                 fail(f"{where}.bodies", f"expected one body per joint ({len(joints)}), got {len(bodies)}")
             s = _core.LimbSpec()
+            if "name" in limb and not isinstance(limb["name"], str):
+                fail(f"{where}.name", "expected a string")
             s.name = str(limb.get("name", f"limb{l + 1}"))
             s.joints = [joint_spec(j, f"{where}.joints[{k}]") for k, j in enumerate(joints)]
             s.bodies = [body_spec(b, f"{where}.bodies[{k}]") for k, b in enumerate(bodies)]
@@ -319,10 +324,11 @@ def load_model(path: str) -> Pkm:
     """Read and validate a model file (YAML, docs/formats.md)."""
     path = os.fspath(path)
     try:
-        with open(path, encoding="utf-8") as f:
-            text = f.read()
+        text = _yaml.read_text(path)
     except OSError as e:
         raise ModelError(f"{path}: cannot read model file ({e.strerror})") from None
+    except ValueError as e:
+        raise ModelError(f"{path}: {e}") from None
     try:
         spec = _yaml.load(text)
     except yaml.YAMLError as e:

@@ -70,10 +70,21 @@ class Trajectory:
             fail("trajectory", f"{self.dof} task coordinates per sample but the model has {len(task)} "
                  f"([{', '.join(task)}]); give one entry per task coordinate of the model")
 
+    # samples a solve holds in memory at once (about 2.5 kB each for a hexapod): beyond it the
+    # trajectory must be split (or this raised knowingly: seapkm.Trajectory.MAX_SAMPLES = ...)
+    MAX_SAMPLES = 2_000_000
+
+    def sample_count(self) -> int:
+        """Number of output samples, or a ValueError when duration x rate is beyond MAX_SAMPLES."""
+        n = self.duration * self.rate
+        if not math.isfinite(n) or n + 1 > self.MAX_SAMPLES:
+            fail("duration", f"{self.duration:g} s at {self.rate:g} samples/s is {n:.3g} samples, more than "
+                 f"{self.MAX_SAMPLES} per solve: split the trajectory or lower the rate")
+        return int(math.floor(n + 1e-9)) + 1
+
     def times(self) -> np.ndarray:
         """Output sample times t = 0, 1/rate, ..., duration."""
-        n = int(math.floor(self.duration * self.rate + 1e-9)) + 1
-        return np.arange(n) / self.rate
+        return np.arange(self.sample_count()) / self.rate
 
     def derivatives(self, t) -> np.ndarray:
         """(N, 5, dof): x and its first four time derivatives at times t."""
@@ -190,6 +201,11 @@ _KEYS = {
 }
 
 
+def _checked(traj: Trajectory) -> Trajectory:
+    traj.sample_count()
+    return traj
+
+
 def trajectory_from_dict(d: dict, base_dir: str = ".") -> Trajectory:
     if not isinstance(d, dict):
         raise TrajectoryError("trajectory: expected a mapping at the top level")
@@ -197,11 +213,13 @@ def trajectory_from_dict(d: dict, base_dir: str = ".") -> Trajectory:
         if d.get("seapkm") != 1:
             fail("seapkm", f"expected format version 1, got {d.get('seapkm')!r}")
         kind = d.get("kind")
-        if kind not in _KEYS:
+        if not isinstance(kind, str) or kind not in _KEYS:
             fail("kind", f"expected one of {', '.join(sorted(_KEYS))}, got {kind!r}")
         for key in d:
-            if key not in _KEYS[kind]:
+            if not isinstance(key, str) or key not in _KEYS[kind]:
                 fail(str(key), f"unknown field for kind '{kind}' (allowed: {', '.join(sorted(_KEYS[kind]))})")
+        if "description" in d and not isinstance(d["description"], str):
+            fail("description", "expected a string")
 
         def need(key):
             if key not in d:
@@ -209,14 +227,14 @@ def trajectory_from_dict(d: dict, base_dir: str = ".") -> Trajectory:
             return d[key]
 
         if kind == "sinusoid":
-            return Sinusoid(d.get("offset"), need("amplitude"), need("omega"), d.get("phase"),
-                            need("duration"), need("rate"), d.get("coordinates"))
+            return _checked(Sinusoid(d.get("offset"), need("amplitude"), need("omega"), d.get("phase"),
+                                     need("duration"), need("rate"), d.get("coordinates")))
         if kind == "point-to-point":
-            return PointToPoint(need("waypoints"), need("durations"), need("rate"), d.get("duration"),
-                                d.get("coordinates"))
+            return _checked(PointToPoint(need("waypoints"), need("durations"), need("rate"), d.get("duration"),
+                                         d.get("coordinates")))
         from seapkm.samples_trajectory import SamplesTrajectory
 
-        return SamplesTrajectory.from_dict(d, base_dir)
+        return _checked(SamplesTrajectory.from_dict(d, base_dir))
     except ValueError as e:
         if isinstance(e, TrajectoryError):
             raise
@@ -227,12 +245,13 @@ def load_trajectory(path: str) -> Trajectory:
     """Read and validate a trajectory file (YAML, docs/formats.md)."""
     path = os.fspath(path)
     try:
-        with open(path, encoding="utf-8") as f:
-            d = _yaml.load(f.read())
+        d = _yaml.load(_yaml.read_text(path))
     except OSError as e:
         raise TrajectoryError(f"{path}: cannot read trajectory file ({e.strerror})") from None
     except yaml.YAMLError as e:
         raise TrajectoryError(f"{path}: {yaml_error_line(e)}") from None
+    except ValueError as e:
+        raise TrajectoryError(f"{path}: {e}") from None
     try:
         return trajectory_from_dict(d, os.path.dirname(os.path.abspath(path)))
     except TrajectoryError as e:
