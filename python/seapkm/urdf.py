@@ -167,6 +167,7 @@ def _exp(xi) -> np.ndarray:
 # -- reading the URDF ------------------------------------------------------------------------------
 def _yourdfpy():
     try:
+        import lxml.etree  # noqa: F401 -- yourdfpy's XML library, also used here directly
         import yourdfpy
     except ImportError:
         _fail("URDF support needs the package yourdfpy: pip install 'seapkm[urdf]' (or pip install yourdfpy)")
@@ -280,6 +281,7 @@ def _read_urdf(urdf):
             _fail(f"{label}: cannot read the URDF ({e.strerror})")
     if b"\x00" in data[:65536]:
         _fail(f"{label}: not a URDF (binary data)")
+    yourdfpy = _yourdfpy()
     from lxml import etree
 
     parser = etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False, huge_tree=False)
@@ -291,7 +293,6 @@ def _read_urdf(urdf):
         _fail(f"{label}: a DOCTYPE/DTD is not allowed in a URDF read by seapkm")
     root = tree.getroot()
     _check_xml(root, label)
-    yourdfpy = _yourdfpy()
     import logging
 
     logging.getLogger("yourdfpy").setLevel(logging.CRITICAL)

@@ -409,6 +409,16 @@ def test_missing_files_are_one_line(tmp_path, capsys):
     _assert_one_line_error(code, err, "nope.yaml: cannot read the closures file")
 
 
+def test_without_yourdfpy_the_error_says_what_to_install(monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "yourdfpy", None)  # import yourdfpy -> ImportError
+    with pytest.raises(UrdfError, match=r"URDF support needs the package yourdfpy: pip install 'seapkm\[urdf\]'"):
+        model_from_urdf(TORSO_URDF, TORSO_CLOSURES)
+    with pytest.raises(UrdfError, match="needs the package yourdfpy"):
+        model_to_urdf(_model("planar_3rrr"))
+
+
 def test_continuous_joints_are_revolutes_without_limits():
     model = model_from_urdf(TORSO_URDF, TORSO_CLOSURES)
     assert all("limits" not in j for j in model.spec["limbs"][0]["joints"] if j["name"] != "leg1_j3")
