@@ -32,7 +32,8 @@ are rejected with the joint's name.
 - Home: the URDF joint values given in the closures' ``home`` (default 0). When a ``meets`` pair
   does not coincide there (the URDF's zero pose does not close the loops), Newton's method
   (Gauss-Newton, minimum-norm steps, finite-difference Jacobian) changes the *passive* joints (and
-  the pose of a free platform) until every pair coincides to 1e-12, the actuated joints held at
+  the pose of a free platform) until every pair coincides to rounding (an error when more than
+  1e-9 m or rad remains, naming the limb), the actuated joints held at
   their home values (the forward kinematics problem: the closest assembly mode). The loader's
   model is at that configuration: seapkm joint value 0 = the URDF joint value found there, limits
   shifted by it. ``model.urdf_info`` records the home values, the residual before and after and
@@ -67,11 +68,13 @@ bodies get no ``<inertial>``. Revolutes without limits are ``continuous``; gravi
 coordinates, actuators and redundancy go to the closures dict. The optional ``attach`` points of
 the model are not exported (the ``meets`` frames check more: the whole pose).
 
-**Parser.** yourdfpy (PyPI, maintained, pure Python on lxml): it reads the whole URDF
-specification into plain dataclasses without loading meshes or building a scene graph, and writes
-URDF back, which the export uses; urchin (the urdfpy fork) pulls in more and has no lighter
-loading mode, and Pinocchio's parser is a large C++ dependency that merges fixed joints itself in
-its own frame convention. yourdfpy parses with lxml's recovering parser when the XML is malformed,
+**Parser.** yourdfpy (PyPI, maintained, pure Python on lxml, the URDF loader of e.g. viser and
+robot_descriptions): it reads the whole URDF specification into plain dataclasses without loading
+meshes or building a scene graph (``load_meshes=False``, ``build_scene_graph=False``), and writes
+URDF back from the same dataclasses, which the export uses. urchin (the urdfpy fork) would read as
+well but builds its own kinematics objects we do not need; Pinocchio's parser is a large C++
+dependency (a test reference here, not a runtime one) that builds its own model, fixed joints
+merged in its frame convention, from which the link-level data would have to be recovered. yourdfpy parses with lxml's recovering parser when the XML is malformed,
 which would silently drop elements, so the file is first parsed strictly with lxml (no DTD, no
 entities, no network) and checked element by element (required names, links referenced by joints,
 numbers in origins, axes, limits, masses and inertias), each error one line naming the element.
