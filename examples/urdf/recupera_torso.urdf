@@ -22,6 +22,12 @@
       <mass value="0.25"/>
       <inertia ixx="0.0005373333333333333" ixy="0.0" ixz="0.0" iyy="0.0005373333333333333" iyz="0.0" izz="7.999999999999986e-06"/>
     </inertial>
+    <visual>
+      <geometry>
+        <cylinder radius="0.0047" length="0.2888363162129016"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.1444181581064508" rpy="0.0 -0.0 0.0"/>
+    </visual>
   </link>
   <link name="leg1_b4"/>
   <link name="leg1_b5"/>
@@ -46,6 +52,12 @@
       <mass value="0.25"/>
       <inertia ixx="0.0005373333333333333" ixy="0.0" ixz="0.0" iyy="0.0005373333333333333" iyz="0.0" izz="7.99999999999995e-06"/>
     </inertial>
+    <visual>
+      <geometry>
+        <cylinder radius="0.0047" length="0.2888363162129016"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.1444181581064508" rpy="0.0 -0.0 0.0"/>
+    </visual>
   </link>
   <link name="leg2_b4"/>
   <link name="leg2_b5"/>
@@ -70,6 +82,12 @@
       <mass value="0.25"/>
       <inertia ixx="0.0005373333333333333" ixy="0.0" ixz="0.0" iyy="0.0005373333333333335" iyz="0.0" izz="7.99999999999997e-06"/>
     </inertial>
+    <visual>
+      <geometry>
+        <cylinder radius="0.0047" length="0.2888363162129016"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.1444181581064508" rpy="0.0 -0.0 0.0"/>
+    </visual>
   </link>
   <link name="leg3_b4"/>
   <link name="leg3_b5"/>
@@ -94,6 +112,12 @@
       <mass value="0.25"/>
       <inertia ixx="0.0005373333333333333" ixy="0.0" ixz="0.0" iyy="0.0005373333333333333" iyz="0.0" izz="7.99999999999997e-06"/>
     </inertial>
+    <visual>
+      <geometry>
+        <cylinder radius="0.0047" length="0.2888363162129016"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.1444181581064508" rpy="0.0 -0.0 0.0"/>
+    </visual>
   </link>
   <link name="leg4_b4"/>
   <link name="leg4_b5"/>
@@ -118,6 +142,12 @@
       <mass value="0.25"/>
       <inertia ixx="0.0005373333333333333" ixy="0.0" ixz="0.0" iyy="0.0005373333333333333" iyz="0.0" izz="7.999999999999939e-06"/>
     </inertial>
+    <visual>
+      <geometry>
+        <cylinder radius="0.0047" length="0.2888363162129017"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.14441815810645084" rpy="0.0 -0.0 0.0"/>
+    </visual>
   </link>
   <link name="leg5_b4"/>
   <link name="leg5_b5"/>
@@ -142,6 +172,12 @@
       <mass value="0.25"/>
       <inertia ixx="0.0005373333333333333" ixy="0.0" ixz="0.0" iyy="0.0005373333333333335" iyz="0.0" izz="7.999999999999935e-06"/>
     </inertial>
+    <visual>
+      <geometry>
+        <cylinder radius="0.0047" length="0.2888363162129017"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.14441815810645084" rpy="0.0 -0.0 0.0"/>
+    </visual>
   </link>
   <link name="leg6_b4"/>
   <link name="leg6_b5"/>
@@ -152,13 +188,61 @@
       <mass value="12.0"/>
       <inertia ixx="0.22250000000000003" ixy="0.0" ixz="0.0" iyy="0.32000000000000006" iyz="0.0" izz="0.22250000000000003"/>
     </inertial>
+    <visual>
+      <geometry>
+        <sphere radius="0.00939"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    </visual>
   </link>
-  <link name="platform_leg1"/>
-  <link name="platform_leg2"/>
-  <link name="platform_leg3"/>
-  <link name="platform_leg4"/>
-  <link name="platform_leg5"/>
-  <link name="platform_leg6"/>
+  <link name="platform_leg1">
+    <visual>
+      <geometry>
+        <cylinder radius="0.0047" length="0.11000000000000003"/>
+      </geometry>
+      <origin xyz="-0.037580642373049374 -0.04010126533504618 0.0021409898078202784" rpy="1.5318335275014123 -0.036436449170975375 -0.7515414690005594"/>
+    </visual>
+  </link>
+  <link name="platform_leg2">
+    <visual>
+      <geometry>
+        <cylinder radius="0.0047" length="0.11000000000000003"/>
+      </geometry>
+      <origin xyz="0.037580642373049374 -0.04010126533504618 0.00214098980782028" rpy="1.5318335275014123 0.036436449170975396 0.7515414690005594"/>
+    </visual>
+  </link>
+  <link name="platform_leg3">
+    <visual>
+      <geometry>
+        <cylinder radius="0.0047" length="0.11"/>
+      </geometry>
+      <origin xyz="0.05381972504473962 -0.011128942391415137 0.0021409898078202844" rpy="1.5318581413898278 -0.008043140342304323 1.3672016818852877"/>
+    </visual>
+  </link>
+  <link name="platform_leg4">
+    <visual>
+      <geometry>
+        <cylinder radius="0.0047" length="0.11"/>
+      </geometry>
+      <origin xyz="0.016983725801151577 0.052268242944967146 0.0021409898078202814" rpy="-1.5318562900212223 0.012638470098499556 -0.31367976520503144"/>
+    </visual>
+  </link>
+  <link name="platform_leg5">
+    <visual>
+      <geometry>
+        <cylinder radius="0.0047" length="0.11"/>
+      </geometry>
+      <origin xyz="-0.016983725801151567 0.05226824294496715 0.002140989807820277" rpy="-1.5318562900212223 -0.012638470098499525 0.3136797652050313"/>
+    </visual>
+  </link>
+  <link name="platform_leg6">
+    <visual>
+      <geometry>
+        <cylinder radius="0.0047" length="0.10999999999999999"/>
+      </geometry>
+      <origin xyz="-0.053819725044739614 -0.011128942391415137 0.0021409898078202792" rpy="-1.531858141389828 -0.008043140342304305 1.7743909717045057"/>
+    </visual>
+  </link>
   <joint name="leg1_j1" type="continuous">
     <parent link="base"/>
     <child link="leg1_b1"/>

@@ -66,7 +66,9 @@ that limb's last link frame is its ``meets`` frame, so a re-import checks the cl
 written about the COM in the link frame's axes (``<inertial><origin rpy="0 0 0">``). Massless
 bodies get no ``<inertial>``. Revolutes without limits are ``continuous``; gravity, task
 coordinates, actuators and redundancy go to the closures dict. The optional ``attach`` points of
-the model are not exported (the ``meets`` frames check more: the whole pose).
+the model are not exported (the ``meets`` frames check more: the whole pose). For viewers only
+(the import ignores them) the links get visuals: a rod from each link frame to the next, from each
+``meets`` frame to the platform origin, and a ball at the platform origin.
 
 **Parser.** yourdfpy (PyPI, maintained, pure Python on lxml, the URDF loader of e.g. viser and
 robot_descriptions): it reads the whole URDF specification into plain dataclasses without loading
@@ -842,9 +844,11 @@ def model_to_urdf(model: Pkm) -> tuple[str, dict]:
     act_index = 0
     weights = spec["actuators"].get("weights")
     terminal = []
+    chains = []  # per limb [(Link, world frame at home)] for the visuals
     for l, limb in enumerate(spec["limbs"]):
         lname = model.limb_names[l]
         parent, T_prev = "base", np.eye(4)
+        chains.append([])
         for k, (j, b) in enumerate(zip(limb["joints"], limb["bodies"])):
             child = unique(b.get("name"), link_names, f"{lname}_b{k + 1}")
             jname = unique(j.get("name"), joint_names, f"{lname}_j{k + 1}")
@@ -870,6 +874,7 @@ def model_to_urdf(model: Pkm) -> tuple[str, dict]:
                 R = Tk[:3, :3]
                 inertial = Y.Inertial(origin=_pose(p=_clean(R.T @ (c - o), 1.0)), mass=m, inertia=_clean(R.T @ I @ R))
             links.append(Y.Link(name=child, inertial=inertial))
+            chains[-1].append((links[-1], Tk))
             if j.get("actuated", False):
                 a = {"stiffness": float(model.stiffness[act_index]), "motor_inertia": float(model.motor_inertia[act_index]),
                      "motor_damping": float(model.motor_damping[act_index])}
@@ -895,6 +900,24 @@ def model_to_urdf(model: Pkm) -> tuple[str, dict]:
         joints.append(Y.Joint(name=unique(f"{meet}_fixed", joint_names, f"{meet}_fixed"), type="fixed", parent=plat,
                               child=meet, origin=_clean_pose(_inv(Tp) @ Tc)))
         closures_limbs.append({"name": lname, "link": cut, "meets": meet})
+        chains[len(closures_limbs) - 1].append((links[-1], Tc, Tp[:3, 3]))
+    # visuals only (viewers; the import ignores them): a rod from each link's frame origin to the next
+    # link's, from each meets frame to the platform origin, a ball at the platform origin
+    points = [T[:3, 3] for chain in chains for _, T, *rest in chain] + [Tp[:3, 3]]
+    size = max(float(np.max(np.linalg.norm(np.array(points) - Tp[:3, 3], axis=1))), 1e-3)
+    radius = 0.015 * size
+    for chain in chains:
+        for k, (link, T, *end) in enumerate(chain):
+            b = end[0] if end else (chain[k + 1][1][:3, 3] if k + 1 < len(chain) else None)
+            if b is None:
+                continue
+            d = _clean(T[:3, :3].T @ (b - T[:3, 3]))
+            if np.linalg.norm(d) < 1e-6 * size:
+                continue
+            link.visuals.append(Y.Visual(origin=_clean_pose(_pose(_frame_z(d), d / 2)), geometry=Y.Geometry(
+                cylinder=Y.Cylinder(radius=float(f"{radius:.3g}"), length=float(np.linalg.norm(d))))))
+    next(x for x in links if x.name == plat).visuals.append(
+        Y.Visual(origin=np.eye(4), geometry=Y.Geometry(sphere=Y.Sphere(radius=float(f"{2 * radius:.3g}")))))
     robot = Y.Robot(name=model.name, links=links, joints=joints)
     xml = Y.URDF(robot=robot, build_scene_graph=False, load_meshes=False).write_xml().getroot()
     xml.insert(0, etree.Comment(f" {model.name}: the open tree of a parallel mechanism, written by seapkm export-urdf; "
