@@ -39,6 +39,8 @@ add_library(seapkm STATIC
   cpp/src/limb_inverse_kinematics.cpp
   cpp/src/actuator_forces.cpp
   cpp/src/sea_feedforward.cpp
+  cpp/src/task_forward_dynamics.cpp
+  cpp/src/sea_simulator.cpp
   cpp/src/text_format.cpp)
 add_library(seapkm::seapkm ALIAS seapkm)
 target_include_directories(seapkm PUBLIC
