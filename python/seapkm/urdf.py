@@ -980,6 +980,7 @@ def cmd_import_urdf(args) -> int:
 
     model = model_from_urdf(args.urdf, args.closures)
     try:
+        os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
         model.save(args.out)
     except OSError as e:
         raise UserError(f"{args.out}: cannot write ({e.strerror})", EXIT_OUTPUT) from None

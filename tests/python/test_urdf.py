@@ -106,6 +106,21 @@ def test_cli_export_then_import(tmp_path, capsys):
     _assert_same("delta_3ruu", "delta_pick", seapkm.load_model(str(out_model)))
 
 
+def test_cli_unwritable_output_exits_3(tmp_path, capsys):
+    from seapkm.cli import EXIT_OUTPUT
+
+    (tmp_path / "a_file").write_text("")
+    code = main(["export-urdf", os.path.join(ROOT, "examples", "models", "planar_3rrr.yaml"), "--out",
+                 str(tmp_path / "a_file" / "dir")])
+    err = capsys.readouterr().err
+    assert code == EXIT_OUTPUT and "cannot write" in err and err.count("\n") == 1
+    code = main(["import-urdf", TORSO_URDF, "--closures", TORSO_CLOSURES, "--out", str(tmp_path / "a_file" / "m.yaml")])
+    err = capsys.readouterr().err
+    assert code == EXIT_OUTPUT and "cannot write" in err and err.count("\n") == 1
+    code = main(["import-urdf", TORSO_URDF, "--closures", TORSO_CLOSURES, "--out", str(tmp_path / "new" / "m.yaml")])
+    assert code == EXIT_OK and os.path.isfile(tmp_path / "new" / "m.yaml")
+
+
 # -- Newton closure of the home pose ---------------------------------------------------------------
 def test_open_home_pose_is_closed_by_newton():
     text, closures = model_to_urdf(_model("planar_3rrr"))
