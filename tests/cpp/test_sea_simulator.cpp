@@ -14,7 +14,8 @@
 // Allocation counting for this executable (the probe of test_zero_allocation.cpp lives in its own
 // executable): the malloc family is interposed with forwarding versions that count the calling
 // thread's calls (libstdc++'s operator new allocates through malloc). Left out under
-// AddressSanitizer, which owns the allocator: the allocation test is then skipped.
+// AddressSanitizer, which owns the allocator, and weak, so that an executable that also links the
+// probe of test_zero_allocation.cpp uses that one: the allocation test is then skipped.
 #if defined(__SANITIZE_ADDRESS__)
 #define SEA_SIM_ALLOCATION_PROBE 0
 #elif defined(__has_feature)
@@ -37,28 +38,28 @@ void* __libc_calloc(std::size_t, std::size_t);
 void* __libc_realloc(void*, std::size_t);
 void* __libc_memalign(std::size_t, std::size_t);
 void __libc_free(void*);
-void* malloc(std::size_t n) noexcept {
+__attribute__((weak)) void* malloc(std::size_t n) noexcept {
   ++sim_alloc_probe::calls;
   return __libc_malloc(n);
 }
-void* calloc(std::size_t a, std::size_t b) noexcept {
+__attribute__((weak)) void* calloc(std::size_t a, std::size_t b) noexcept {
   ++sim_alloc_probe::calls;
   return __libc_calloc(a, b);
 }
-void* realloc(void* p, std::size_t n) noexcept {
+__attribute__((weak)) void* realloc(void* p, std::size_t n) noexcept {
   ++sim_alloc_probe::calls;
   return __libc_realloc(p, n);
 }
-void free(void* p) noexcept { __libc_free(p); }
-void* memalign(std::size_t a, std::size_t n) noexcept {
+__attribute__((weak)) void free(void* p) noexcept { __libc_free(p); }
+__attribute__((weak)) void* memalign(std::size_t a, std::size_t n) noexcept {
   ++sim_alloc_probe::calls;
   return __libc_memalign(a, n);
 }
-void* aligned_alloc(std::size_t a, std::size_t n) noexcept {
+__attribute__((weak)) void* aligned_alloc(std::size_t a, std::size_t n) noexcept {
   ++sim_alloc_probe::calls;
   return __libc_memalign(a, n);
 }
-int posix_memalign(void** out, std::size_t a, std::size_t n) noexcept {
+__attribute__((weak)) int posix_memalign(void** out, std::size_t a, std::size_t n) noexcept {
   ++sim_alloc_probe::calls;
   void* p = __libc_memalign(a, n);
   if (!p) return ENOMEM;
@@ -287,8 +288,8 @@ TEST(SeaSimulator, StepsDoNotAllocate) {
     std::vector<double>* v = new std::vector<double>(16, 1.0);
     const double first = (*v)[0];
     delete v;
-    EXPECT_GE(sim_alloc_probe::calls - c0, 1);
     EXPECT_EQ(first, 1.0);
+    if (sim_alloc_probe::calls - c0 < 1) GTEST_SKIP() << "another allocator replacement is linked in";
   }
   for (const NamedModel& m : all_models()) {
     const int d = m.model.task_dof, n = m.model.n_actuators;
