@@ -126,9 +126,9 @@ def _urdf_rpy_matrix(rpy) -> np.ndarray:
 
 def _seapkm_rpy(R) -> list[float]:
     """Inverse of seapkm's rpy_matrix (R = Rx(r) Ry(p) Rz(y))."""
-    s = float(np.clip(R[0, 2], -1.0, 1.0))
-    p = float(np.arcsin(s))
-    if abs(s) < 1.0 - 1e-12:
+    c = float(np.hypot(R[0, 0], R[0, 1]))
+    p = float(np.arctan2(R[0, 2], c))  # better conditioned than arcsin near +-90 deg
+    if c > 1e-12:
         r = float(np.arctan2(-R[1, 2], R[2, 2]))
         y = float(np.arctan2(-R[0, 1], R[0, 0]))
     else:  # gimbal lock: put the whole rotation about x

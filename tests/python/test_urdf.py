@@ -93,6 +93,44 @@ def test_general_topologies_export_and_reimport(tmp_path, model_name, traj_name)
     _assert_same(model_name, traj_name, model)
 
 
+def test_rotated_platform_frame_round_trips():
+    """A platform frame turned about all three axes (seapkm rpy, Rx Ry Rz) goes through the URDF's
+    rpy (Rz Ry Rx) and back; the platform's COM and inertia are in the turned frame."""
+    spec = _model("recupera_torso").to_dict()
+    spec["platform"]["rpy"] = [0.05, -0.1, 0.3]
+    for limb in spec["limbs"]:
+        limb.pop("attach")
+    original = seapkm.model_from_dict(spec)
+    text, closures = model_to_urdf(original)
+    model = model_from_urdf(text.encode(), closures)
+    assert np.allclose(model.spec["platform"]["rpy"], [0.05, -0.1, 0.3], atol=1e-15)
+    traj, times, _ = _reference("recupera_torso", "torso_rehab")
+    a, b = seapkm.solve(original, traj, times=times), seapkm.solve(model, traj, times=times)
+    for key in ("u", "du", "d2u"):
+        assert np.abs(getattr(a, key) - getattr(b, key)).max() < TOL * np.abs(getattr(a, key)).max()
+
+
+def test_platform_frame_option_moves_the_platform_frame():
+    closures = yaml.safe_load(open(TORSO_CLOSURES))
+    closures["platform"]["frame"] = {"xyz": [0.01, 0.02, 0.03], "rpy": [0.1, 0.2, 0.3]}
+    model = model_from_urdf(TORSO_URDF, closures)
+    p = model.spec["platform"]
+    assert np.allclose(p["position"], [0.01, 0.02, 0.31], atol=1e-15)
+    r, pi, y = 0.1, 0.2, 0.3  # URDF order: Rz(y) Ry(p) Rx(r)
+    Rz = np.array([[np.cos(y), -np.sin(y), 0], [np.sin(y), np.cos(y), 0], [0, 0, 1]])
+    Ry = np.array([[np.cos(pi), 0, np.sin(pi)], [0, 1, 0], [-np.sin(pi), 0, np.cos(pi)]])
+    Rx = np.array([[1, 0, 0], [0, np.cos(r), -np.sin(r)], [0, np.sin(r), np.cos(r)]])
+    from seapkm.pkm import rpy_matrix
+
+    assert np.allclose(rpy_matrix(p["rpy"]), Rz @ Ry @ Rx, atol=1e-15)
+    # the platform's mass properties are the same body, expressed in the new frame
+    R = Rz @ Ry @ Rx
+    ref = _model("recupera_torso").spec["platform"]
+    com_world = np.array(ref["position"]) + np.array(ref["com"])
+    assert np.allclose(R @ np.array(p["com"]) + p["position"], com_world, atol=1e-15)
+    assert np.allclose(R @ np.array(p["inertia"]) @ R.T, ref["inertia"], atol=1e-15)
+
+
 def test_cli_export_then_import(tmp_path, capsys):
     code = main(["export-urdf", os.path.join(ROOT, "examples", "models", "delta_3ruu.yaml"), "--out", str(tmp_path)])
     assert code == EXIT_OK
