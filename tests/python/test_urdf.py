@@ -131,6 +131,67 @@ def test_platform_frame_option_moves_the_platform_frame():
     assert np.allclose(R @ np.array(p["inertia"]) @ R.T, ref["inertia"], atol=1e-15)
 
 
+def _random_pose(rng, axis=None):
+    """A random rotation and translation; for a link on a revolute joint the translation is along the
+    joint axis (the joint frame, which is the link frame, must stay on the axis)."""
+    from scipy.spatial.transform import Rotation
+
+    T = np.eye(4)
+    T[:3, :3] = Rotation.from_rotvec(rng.uniform(-2, 2, 3)).as_matrix()
+    T[:3, 3] = rng.uniform(-0.1, 0.1) * axis if axis is not None else rng.uniform(-0.1, 0.1, 3)
+    return T
+
+
+@pytest.mark.parametrize("model_name,traj_name", [EXAMPLES[0], EXAMPLES[2]])
+def test_arbitrary_link_and_inertial_frames(model_name, traj_name):
+    """A URDF as CAD exporters write it: every link frame turned (and moved where the joint allows),
+    every inertial frame turned, a `world` root with a fixed joint to the base: the same mechanism,
+    the same forces (the import does not rely on the exporter's frames)."""
+    import io
+
+    import yourdfpy
+
+    text, closures = model_to_urdf(_model(model_name))
+    robot = yourdfpy.URDF.load(io.BytesIO(text.encode()), build_scene_graph=False, load_meshes=False).robot
+    rng = np.random.default_rng(7)
+    parent_joint = {j.child: j for j in robot.joints}
+    F = {"base": np.eye(4)}
+    for link in robot.links:
+        j = parent_joint.get(link.name)
+        if j is None:
+            continue
+        axis = np.asarray(j.axis, float) if j.type in ("revolute", "continuous") else None
+        F[link.name] = _random_pose(rng, axis)
+    for limb in closures["limbs"]:  # a meets frame coincides with its cut link's frame: turn both alike
+        F[limb["meets"]] = F[limb["link"]]
+    from scipy.spatial.transform import Rotation
+
+    back = np.linalg.inv(F["platform"])  # the platform frame stays where it was: platform.frame undoes F
+    closures["platform"]["frame"] = {"xyz": back[:3, 3].tolist(),
+                                     "rpy": Rotation.from_matrix(back[:3, :3]).as_euler("xyz").tolist()}
+    for j in robot.joints:
+        j.origin = np.linalg.inv(F[j.parent]) @ j.origin @ F[j.child]
+        if j.type != "fixed":
+            j.axis = F[j.child][:3, :3].T @ np.asarray(j.axis, float)
+    for link in robot.links:
+        link.visuals = []
+        if link.inertial is not None:
+            G = _random_pose(rng)
+            G[:3, 3] = 0
+            link.inertial.origin = np.linalg.inv(F[link.name]) @ link.inertial.origin @ G
+            link.inertial.inertia = G[:3, :3].T @ link.inertial.inertia @ G[:3, :3]
+    robot.links.append(yourdfpy.Link(name="world"))
+    shift = np.eye(4)
+    shift[:3, 3] = [0.3, -0.2, 0.1]
+    robot.joints.append(yourdfpy.Joint(name="world_to_base", type="fixed", parent="world", child="base", origin=shift))
+    xml = etree.tostring(yourdfpy.URDF(robot=robot, build_scene_graph=False, load_meshes=False).write_xml())
+    assert b'axis xyz="0.0 0.0 1.0"' not in xml  # the exporter's frames are gone
+    model = model_from_urdf(xml, closures)
+    assert np.allclose(model.spec["platform"]["position"], np.array(_model(model_name).spec["platform"]["position"])
+                       + [0.3, -0.2, 0.1], atol=1e-14)
+    _assert_same(model_name, traj_name, model)
+
+
 def test_cli_export_then_import(tmp_path, capsys):
     code = main(["export-urdf", os.path.join(ROOT, "examples", "models", "delta_3ruu.yaml"), "--out", str(tmp_path)])
     assert code == EXIT_OK
