@@ -140,6 +140,8 @@ def _cmd_design(args) -> int:
 
     if args.workers is not None and args.workers < 1:
         raise UserError(f"--workers: expected a positive number, got {args.workers}")
+    if args.workers is not None and args.scheduler:
+        raise UserError("--workers: applies to the local cluster; an existing cluster (--scheduler) has its own workers")
     try:
         run = design(args.study, args.out, motions=args.trajectories, model=args.model, scheduler=args.scheduler,
                      workers=args.workers, report=not args.no_report)

@@ -221,6 +221,10 @@ def test_missing_study_file_and_bad_workers(folder, capsys):
     code = main(["design", _study_file(folder, GOOD), "--out", str(folder / "out"), "--workers", "0"])
     _, err = capsys.readouterr()
     assert code == EXIT_INPUT and "--workers" in err
+    code = main(["design", _study_file(folder, GOOD), "--out", str(folder / "out"), "--workers", "2",
+                 "--scheduler", "tcp://127.0.0.1:9"])
+    _, err = capsys.readouterr()
+    assert code == EXIT_INPUT and "--workers: applies to the local cluster" in err
 
 
 def test_study_errors_are_value_errors_naming_the_file(folder):
