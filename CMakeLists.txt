@@ -11,6 +11,7 @@ endif()
 option(SEAPKM_BUILD_PYTHON "Build the Python module (set by pip install)" OFF)
 option(SEAPKM_BUILD_TESTS "Build the C++ tests" OFF)
 option(SEAPKM_BUILD_BENCHMARKS "Build the C++ benchmarks" OFF)
+option(SEAPKM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (make test-sanitize); the allocation-probe tests are left out" OFF)
 option(SEAPKM_NATIVE "Compile for the build machine's CPU (-march=native: AVX2/FMA where present); the binaries then run only on such CPUs" OFF)
 
 # Eigen: a system or user-given installation, else the headers of PyPI cmeel-eigen in the
@@ -24,6 +25,11 @@ if(NOT Eigen3_FOUND)
     OUTPUT_VARIABLE SEAPKM_CMEEL_PREFIX OUTPUT_STRIP_TRAILING_WHITESPACE)
   list(APPEND CMAKE_PREFIX_PATH ${SEAPKM_CMEEL_PREFIX})
   find_package(Eigen3 3.3 CONFIG REQUIRED)
+endif()
+
+if(SEAPKM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 add_library(seapkm STATIC
@@ -65,7 +71,8 @@ if(SEAPKM_BUILD_PYTHON)
   nanobind_add_module(_core NB_STATIC
     python/bindings/module.cpp
     python/bindings/chain_bindings.cpp
-    python/bindings/pkm_bindings.cpp)
+    python/bindings/pkm_bindings.cpp
+    python/bindings/sim_bindings.cpp)
   target_link_libraries(_core PRIVATE seapkm)
   install(TARGETS _core LIBRARY DESTINATION seapkm)
 endif()
@@ -74,12 +81,14 @@ if(SEAPKM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests/cpp)
   # the control-loop tests replace the global operator new: their own executable
-  find_package(GTest REQUIRED)
-  include(GoogleTest)
-  add_executable(seapkm_control_loop_tests tests/cpp/test_control_loop.cpp)
-  target_compile_definitions(seapkm_control_loop_tests PRIVATE SEAPKM_CONTROL_LOOP_TESTS)
-  target_link_libraries(seapkm_control_loop_tests PRIVATE seapkm GTest::gtest GTest::gtest_main)
-  gtest_discover_tests(seapkm_control_loop_tests DISCOVERY_TIMEOUT 60)
+  if(NOT SEAPKM_SANITIZE)
+    find_package(GTest REQUIRED)
+    include(GoogleTest)
+    add_executable(seapkm_control_loop_tests tests/cpp/test_control_loop.cpp)
+    target_compile_definitions(seapkm_control_loop_tests PRIVATE SEAPKM_CONTROL_LOOP_TESTS)
+    target_link_libraries(seapkm_control_loop_tests PRIVATE seapkm GTest::gtest GTest::gtest_main)
+    gtest_discover_tests(seapkm_control_loop_tests DISCOVERY_TIMEOUT 60)
+  endif()
 endif()
 
 if(SEAPKM_BUILD_BENCHMARKS)

@@ -7,7 +7,7 @@ PY     := $(VENV)/bin/python
 CPP_BUILD := build/cpp
 JOBS   ?= 2
 
-.PHONY: all install cpp test test-cpp test-python demo bench clean
+.PHONY: all install cpp test test-cpp test-python test-sanitize demo bench clean
 
 all: install
 
@@ -36,6 +36,15 @@ test-python: install
 	$(PY) -m pytest -q
 
 test: test-cpp test-python
+
+# the C++ library and tests under AddressSanitizer + UndefinedBehaviorSanitizer (-O2 -g); any
+# report fails the run. The allocation-probe tests are not built there (they replace malloc).
+test-sanitize: $(VENV)/.deps
+	cmake -S . -B build/sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSEAPKM_SANITIZE=ON -DSEAPKM_BUILD_TESTS=ON \
+	      -DPython_EXECUTABLE=$(abspath $(PY)) > /dev/null
+	cmake --build build/sanitize -j$(JOBS)
+	cd build/sanitize && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	    ctest --output-on-failure -j$(JOBS)
 
 demo: install
 	$(VENV)/bin/seapkm demo

@@ -2,7 +2,19 @@ find_package(GTest REQUIRED)
 find_package(Threads REQUIRED)
 include(GoogleTest)
 
+# The zero-allocation tests interpose malloc/free and operator new: their own executable, so the
+# other tests keep the real allocator (and AddressSanitizer's, in the sanitizer build).
+# A file is a probe test when it replaces the allocator (grep "operator new" to find them).
+file(GLOB SEAPKM_PROBE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_zero_allocation.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/test_sea_simulator.cpp)
 file(GLOB SEAPKM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+list(REMOVE_ITEM SEAPKM_TEST_SOURCES ${SEAPKM_PROBE_TESTS})
 add_executable(seapkm_tests ${SEAPKM_TEST_SOURCES})
 target_link_libraries(seapkm_tests PRIVATE seapkm GTest::gtest GTest::gtest_main Threads::Threads)
 gtest_discover_tests(seapkm_tests DISCOVERY_TIMEOUT 60)
+
+if(NOT SEAPKM_SANITIZE)
+  add_executable(seapkm_zero_allocation_tests ${SEAPKM_PROBE_TESTS})
+  target_link_libraries(seapkm_zero_allocation_tests PRIVATE seapkm GTest::gtest GTest::gtest_main Threads::Threads)
+  gtest_discover_tests(seapkm_zero_allocation_tests DISCOVERY_TIMEOUT 60)
+endif()
