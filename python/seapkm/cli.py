@@ -396,7 +396,7 @@ def build_parser() -> argparse.ArgumentParser:
     sm.add_argument("--duration", type=float, metavar="T", help="simulated seconds (default: the trajectory's)")
     sm.add_argument("--mass-scale", type=float, default=1.0, metavar="S",
                     help="plant masses and inertias x S (the controller keeps the nominal model)")
-    sm.add_argument("--offset", type=float, nargs="+", metavar="X",
+    sm.add_argument("--offset", type=float, nargs="+", metavar="DX",
                     help="initial platform offset, one number per task coordinate of the model in its order "
                          "(x y z in m, a b c in rad)")
     sm.add_argument("--rtol", type=float, default=1e-8, help="integrator relative tolerance (default 1e-8)")
