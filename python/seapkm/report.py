@@ -13,7 +13,12 @@ n_a actuator groups; the joint positions of the animation are rebuilt from the m
 results folder holds model.yaml) by the limb inverse kinematics at the task coordinates of the
 file and the product of exponentials of each limb.
 
-Entry points: :func:`report_from_folder` (``seapkm report``) and :func:`write_report`.
+A ``seapkm simulate`` folder (tracking.csv and model.yaml) gets the same page for the simulated
+motion: tracking errors, the plant's task coordinates against the reference, spring forces, motor
+forces and motor coordinates (:func:`write_simulation_report`).
+
+Entry points: :func:`report_from_folder` (``seapkm report``), :func:`write_report` and
+:func:`write_simulation_report`.
 """
 
 from __future__ import annotations
