@@ -98,13 +98,20 @@ PkmStatus FlatnessController::output(double t, const TaskVector& x, const TaskVe
                                      const ActuatorVector& dqm, const ControllerState& z, ActuatorVector& tau,
                                      ControllerState& dz) noexcept {
   const int nt = model_.task_dof;
-  PkmStatus s = task_dynamics_terms(model_, dyn_, x, dx, options_, route_);
-  if (s != PkmStatus::ok) return s;
+  PkmStatus s = PkmStatus::ok;
+  // the plant's terms when they are those of this model at this state, else our own
+  const TaskDynamicsData* terms = &dyn_;
+  if (shared_ && shared_->X.col(0).head(nt) == x && shared_->X.col(1).head(nt) == dx) {
+    terms = shared_;
+  } else {
+    s = task_dynamics_terms(model_, dyn_, x, dx, options_, route_);
+    if (s != PkmStatus::ok) return s;
+  }
   const ActuatorVector& K = model_.stiffness;
-  const ActuatorVector u = K.cwiseProduct(qm - dyn_.theta);
-  const ActuatorVector du = K.cwiseProduct(dqm - dyn_.dtheta);
+  const ActuatorVector u = K.cwiseProduct(qm - terms->theta);
+  const ActuatorVector du = K.cwiseProduct(dqm - terms->dtheta);
   TaskVector d2x, d3x;
-  task_acceleration(dyn_, u, d2x);
+  task_acceleration(*terms, u, d2x);
   // the jerk from du: J_IK^T du + dJ_IK^T u = db, affine in d3x through M_t; with (u*, du*) the
   // solver's forces at d3x = 0: M_t d3x = J_IK^T (du - du*) + dJ_IK^T (u - u*)
   PkmData& pd = dyn_.pkm;
@@ -114,9 +121,9 @@ PkmStatus FlatnessController::output(double t, const TaskVector& x, const TaskVe
   X.col(2).head(nt) = d2x;
   s = solve_task_sample(model_, pd, X, options_);
   if (s != PkmStatus::ok) return s;
-  TaskVector r = dyn_.J_T * (du - pd.du);
+  TaskVector r = terms->J_T * (du - pd.du);
   if (model_.redundant) r.noalias() += pd.dJIK_T * (u - pd.u);
-  task_mass_solve(dyn_, r, d3x);
+  task_mass_solve(*terms, r, d3x);
   // nu = x_d^(4) + sum_j K_j (x_d^(j) - x^(j)) [+ K_I z]
   const TaskDerivatives& xd = reference_.at(t);
   X.col(3).head(nt) = d3x;
@@ -170,6 +177,7 @@ SeaSimulator::SeaSimulator(const PkmModel& plant, SeaController& controller, con
   z_ = dz_ = dz_hold_ = ControllerState::Zero(nz_);
   const int ns = n_state();
   for (SimVector* v : {&k1_, &k2_, &k3_, &k4_, &ytmp_, &ywork_, &ystart_}) *v = SimVector::Zero(ns);
+  controller.share_plant_terms(plant, dyn_, options.route);
 }
 
 const PkmData& SeaSimulator::failure_data() const noexcept {
@@ -177,44 +185,52 @@ const PkmData& SeaSimulator::failure_data() const noexcept {
   return dyn_.pkm;
 }
 
-PkmStatus SeaSimulator::plant_derivative(const SimVector& y, const ActuatorVector& tau, SimVector& dy) noexcept {
+PkmStatus SeaSimulator::plant_terms_at(const SimVector& y) noexcept {
+  x_ = y.segment(0, delta_);
+  dx_ = y.segment(delta_, delta_);
+  return task_dynamics_terms(plant_, dyn_, x_, dx_, options_.solver, options_.route);
+}
+
+void SeaSimulator::plant_rates(const SimVector& y, const ActuatorVector& tau, SimVector& dy) noexcept {
   const int d = delta_, n = n_a_;
-  x_ = y.segment(0, d);
-  dx_ = y.segment(d, d);
-  const PkmStatus s = task_dynamics_terms(plant_, dyn_, x_, dx_, options_.solver, options_.route);
-  if (s != PkmStatus::ok) return s;
   u_ = plant_.stiffness.cwiseProduct(y.segment(2 * d, n) - dyn_.theta);
   task_acceleration(dyn_, u_, d2x_);
-  dy.segment(0, d) = dx_;
+  dy.segment(0, d) = y.segment(d, d);
   dy.segment(d, d) = d2x_;
   dy.segment(2 * d, n) = y.segment(2 * d + n, n);
   dy.segment(2 * d + n, n) =
       (tau - u_ - plant_.motor_damping.cwiseProduct(y.segment(2 * d + n, n))).cwiseQuotient(plant_.motor_inertia);
   ++result_.plant_evaluations;
+}
+
+PkmStatus SeaSimulator::plant_derivative(const SimVector& y, const ActuatorVector& tau, SimVector& dy) noexcept {
+  const PkmStatus s = plant_terms_at(y);
+  if (s != PkmStatus::ok) return s;
+  plant_rates(y, tau, dy);
   return PkmStatus::ok;
 }
 
 // dy at (t, y): the controller at this stage (or the held tau, dz), then the plant
 PkmStatus SeaSimulator::evaluate(double t, const SimVector& y, SimVector& dy, bool call_controller) noexcept {
   const int d = delta_, n = n_a_, np = n_plant_state();
+  // the plant's terms first (a controller on the same model may reuse them), then the controller
+  PkmStatus s = plant_terms_at(y);
+  if (s != PkmStatus::ok) {
+    result_.failed_in_controller = false;
+    return s;
+  }
   if (call_controller) {
-    x_ = y.segment(0, d);
-    dx_ = y.segment(d, d);
     qm_ = y.segment(2 * d, n);
     dqm_ = y.segment(2 * d + n, n);
     z_ = y.segment(np, nz_);
-    const PkmStatus s = controller_.output(t, x_, dx_, qm_, dqm_, z_, tau_, dz_);
+    s = controller_.output(t, x_, dx_, qm_, dqm_, z_, tau_, dz_);
     ++result_.controller_evaluations;
     if (s != PkmStatus::ok) {
       result_.failed_in_controller = true;
       return s;
     }
   }
-  const PkmStatus s = plant_derivative(y, tau_, dy);
-  if (s != PkmStatus::ok) {
-    result_.failed_in_controller = false;
-    return s;
-  }
+  plant_rates(y, tau_, dy);
   if (nz_) dy.segment(np, nz_) = call_controller ? dz_ : ControllerState::Zero(nz_);
   return PkmStatus::ok;
 }

@@ -2,7 +2,7 @@
 // composite-inertia mass matrix against the differences of inverse-dynamics samples, the forward
 // dynamics against the inverse dynamics, RK4 convergence at fourth order against a fine-step
 // reference, exact tracking from the exact start, the held (digital) law, and no heap
-// allocation per step (the counting allocators of test_zero_allocation.cpp, linked into the same
+// allocation per step (the counting allocators of test_zero_allocation.cpp, in the same probe
 // executable).
 #include <functional>
 #include <memory>
@@ -11,63 +11,13 @@
 #include "seapkm/algorithm/sea_simulator.hpp"
 #include "test_helpers.hpp"
 
-// Allocation counting for this executable (the probe of test_zero_allocation.cpp lives in its own
-// executable): the malloc family is interposed with forwarding versions that count the calling
-// thread's calls (libstdc++'s operator new allocates through malloc). Left out under
-// AddressSanitizer, which owns the allocator, and weak, so that an executable that also links the
-// probe of test_zero_allocation.cpp uses that one: the allocation test is then skipped.
-#if defined(__SANITIZE_ADDRESS__)
-#define SEA_SIM_ALLOCATION_PROBE 0
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define SEA_SIM_ALLOCATION_PROBE 0
-#endif
-#endif
-#ifndef SEA_SIM_ALLOCATION_PROBE
-#define SEA_SIM_ALLOCATION_PROBE 1
-#endif
-
-#if SEA_SIM_ALLOCATION_PROBE
-#include <cerrno>
-namespace sim_alloc_probe {
-thread_local long calls = 0;
-}
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* __libc_memalign(std::size_t, std::size_t);
-void __libc_free(void*);
-__attribute__((weak)) void* malloc(std::size_t n) noexcept {
-  ++sim_alloc_probe::calls;
-  return __libc_malloc(n);
-}
-__attribute__((weak)) void* calloc(std::size_t a, std::size_t b) noexcept {
-  ++sim_alloc_probe::calls;
-  return __libc_calloc(a, b);
-}
-__attribute__((weak)) void* realloc(void* p, std::size_t n) noexcept {
-  ++sim_alloc_probe::calls;
-  return __libc_realloc(p, n);
-}
-__attribute__((weak)) void free(void* p) noexcept { __libc_free(p); }
-__attribute__((weak)) void* memalign(std::size_t a, std::size_t n) noexcept {
-  ++sim_alloc_probe::calls;
-  return __libc_memalign(a, n);
-}
-__attribute__((weak)) void* aligned_alloc(std::size_t a, std::size_t n) noexcept {
-  ++sim_alloc_probe::calls;
-  return __libc_memalign(a, n);
-}
-__attribute__((weak)) int posix_memalign(void** out, std::size_t a, std::size_t n) noexcept {
-  ++sim_alloc_probe::calls;
-  void* p = __libc_memalign(a, n);
-  if (!p) return ENOMEM;
-  *out = p;
-  return 0;
-}
-}
-#endif
+// Allocation counting: this file is linked into the probe executable (tests/cpp/CMakeLists.txt,
+// seapkm_zero_allocation_tests) with test_zero_allocation.cpp, whose interposed malloc family and
+// operator new count the calling thread's calls in these counters.
+namespace alloc_probe {
+extern thread_local long new_calls;
+extern thread_local long malloc_calls;
+}  // namespace alloc_probe
 
 namespace seapkm_test {
 namespace {
@@ -278,18 +228,32 @@ TEST(SeaSimulator, Rk4ConvergesAtFourthOrder) {
   }
 }
 
+TEST(SeaSimulator, SharedPlantTermsChangeNothing) {
+  // a controller on the plant's own model reuses the plant's terms; on an equal copy it cannot
+  for (const NamedModel& m : all_models()) {
+    const int d = m.model.task_dof;
+    const double T = 0.1;
+    const PkmModel copy = m.model;
+    const ReferenceTable ref = table(m.trajectory, 0.5e-3, T);
+    const SimVector y0 = initial_state(m.model, m.trajectory(0.0), TaskVector::Constant(d, 1e-3), d);
+    FlatnessController shared(m.model, ref, 30.0, true, {}, -1.0, sim_options());
+    FlatnessController own(copy, ref, 30.0, true, {}, -1.0, sim_options());
+    const SimRun a = simulate(m.model, shared, ref, y0, T, 1e-3, 1);
+    const SimRun b = simulate(m.model, own, ref, y0, T, 1e-3, 1);
+    const int ns = 2 * d + 2 * m.model.n_actuators + d;
+    EXPECT_LT(max_task_difference(a, b, ns, ns, d), 1e-13) << m.name;
+  }
+}
+
 TEST(SeaSimulator, StepsDoNotAllocate) {
-#if !SEA_SIM_ALLOCATION_PROBE
-  GTEST_SKIP() << "allocation probe left out under AddressSanitizer";
-#else
   {
     // positive control: the probe sees an allocation
-    const long c0 = sim_alloc_probe::calls;
+    const long c0 = alloc_probe::new_calls + alloc_probe::malloc_calls;
     std::vector<double>* v = new std::vector<double>(16, 1.0);
     const double first = (*v)[0];
     delete v;
     EXPECT_EQ(first, 1.0);
-    if (sim_alloc_probe::calls - c0 < 1) GTEST_SKIP() << "another allocator replacement is linked in";
+    EXPECT_GE(alloc_probe::new_calls + alloc_probe::malloc_calls - c0, 1);
   }
   for (const NamedModel& m : all_models()) {
     const int d = m.model.task_dof, n = m.model.n_actuators;
@@ -317,18 +281,17 @@ TEST(SeaSimulator, StepsDoNotAllocate) {
         SeaSimulator sim(m.model, *ctrls[c], opt, &ref);
         SimVector y = initial_state(m.model, m.trajectory(0.0), TaskVector::Constant(d, 1e-4), ctrls[c]->n_state());
         double t = 0.0;
-        const long c0 = sim_alloc_probe::calls;
+        const long c0 = alloc_probe::new_calls + alloc_probe::malloc_calls;
         PkmStatus s = PkmStatus::ok;
         for (int k = 0; k < 20 && s == PkmStatus::ok; ++k) s = sim.step(t, y);
         const SimulationResult& res = sim.run(t, y, 30, 1, tv.data(), yv.data(), tauv.data());
-        const long calls = sim_alloc_probe::calls - c0;
+        const long calls = alloc_probe::new_calls + alloc_probe::malloc_calls - c0;
         EXPECT_EQ(s, PkmStatus::ok) << m.name << " controller " << c;
         EXPECT_EQ(res.status, PkmStatus::ok) << m.name << " controller " << c;
         EXPECT_EQ(calls, 0) << m.name << " controller " << c << " hold " << hold << ": allocations";
         EXPECT_TRUE(y.allFinite());
       }
   }
-#endif
 }
 
 TEST(SeaSimulator, HeldControllerConvergesToTheContinuousLaw) {

@@ -59,6 +59,11 @@ class SeaController {
                            ControllerState& dz) noexcept = 0;
   // the PkmData of the failing inverse-dynamics call (for its diagnostics), or nullptr
   virtual const PkmData* failure_data() const noexcept { return nullptr; }
+  // The simulator offers its plant's task-dynamics terms (evaluated before the controller at the
+  // same state, every RK4 stage): a controller on the same model may reuse them instead of
+  // evaluating its own (it must check that they are of its x, dx).
+  virtual void share_plant_terms(const PkmModel& /*plant*/, const TaskDynamicsData& /*terms*/,
+                                 TaskMassRoute /*route*/) noexcept {}
 };
 
 // tau = 0 (the passive system).
@@ -115,6 +120,9 @@ class FlatnessController final : public SeaController {
                    const ActuatorVector& dqm, const ControllerState& z, ActuatorVector& tau,
                    ControllerState& dz) noexcept override;
   const PkmData* failure_data() const noexcept override { return &dyn_.pkm; }
+  void share_plant_terms(const PkmModel& plant, const TaskDynamicsData& terms, TaskMassRoute route) noexcept override {
+    shared_ = (&plant == &model_ && route == route_) ? &terms : nullptr;
+  }
   double gain(int j) const noexcept { return k_[j]; }  // K_0..K_3
   double integral_gain() const noexcept { return k_int_; }
 
@@ -128,6 +136,7 @@ class FlatnessController final : public SeaController {
   PkmOptions options_;
   TaskMassRoute route_;
   TaskDynamicsData dyn_;
+  const TaskDynamicsData* shared_ = nullptr;
 };
 
 // Gains of e^(n) + K_{n-1} e^(n-1) + ... + K_0 e = 0 with all n poles at -pole: K_j = C(n, j) pole^(n-j).
@@ -194,6 +203,8 @@ class SeaSimulator {
 
  private:
   PkmStatus evaluate(double t, const SimVector& y, SimVector& dy, bool call_controller) noexcept;
+  PkmStatus plant_terms_at(const SimVector& y) noexcept;
+  void plant_rates(const SimVector& y, const ActuatorVector& tau, SimVector& dy) noexcept;
   PkmStatus rk4(double t, double h, SimVector& y, bool call_controller) noexcept;
 
   const PkmModel& plant_;
