@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <memory>
 #include <string>
 
@@ -187,7 +188,8 @@ void bind_sim(nb::module_& m) {
              return Eigen::VectorXd(dy);
            })
       // n_periods control periods from (t0, y0): dict of t (R,), y (R, n_state), tau (R, n_a) at
-      // every record_every-th period (and the end), status, message, lost / lost_at, seconds
+      // every record_every-th period (and the end), status, message, lost / lost_at, seconds (wall),
+      // cpu_seconds (thread CPU time)
       .def("run", [](Simulator& s, double t0, const Eigen::VectorXd& y0, long n_periods, long record_every) {
         const int ns = s.sim->n_state(), na = s.plant.n_actuators;
         if (y0.size() != ns) throw nb::value_error(("y0: expected " + std::to_string(ns) + " numbers").c_str());
@@ -196,13 +198,17 @@ void bind_sim(nb::module_& m) {
         OutArray t = new_array({rows}), y = new_array({rows, size_t(ns)}), tau = new_array({rows, size_t(na)});
         SimVector yv = y0;
         SimulationResult res;
-        double seconds;
+        double seconds, cpu_seconds;
         {
           std::unique_ptr<nb::gil_scoped_release> release;
           if (!s.python) release = std::make_unique<nb::gil_scoped_release>();
+          timespec c0{}, c1{};
+          clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
           const auto start = std::chrono::steady_clock::now();
           res = s.sim->run(t0, yv, n_periods, record_every, t.data(), y.data(), tau.data());
           seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+          clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
+          cpu_seconds = double(c1.tv_sec - c0.tv_sec) + 1e-9 * double(c1.tv_nsec - c0.tv_nsec);
         }
         nb::dict out;
         out["t"] = t;
@@ -226,7 +232,8 @@ void bind_sim(nb::module_& m) {
         out["steps"] = res.steps;
         out["plant_evaluations"] = res.plant_evaluations;
         out["controller_evaluations"] = res.controller_evaluations;
-        out["seconds"] = seconds;
+        out["seconds"] = seconds;          // wall time of the run
+        out["cpu_seconds"] = cpu_seconds;  // the calling thread's CPU time
         out["final_state"] = Eigen::VectorXd(yv);
         return out;
       });

@@ -278,10 +278,12 @@ def cmd_simulate(args) -> int:
     out = _prepare_out_dir(args.out)
     try:
         sim = simulate(model, traj, args.controller, plant_model=plant, duration=args.duration, offset=args.offset,
-                       rtol=args.rtol, atol=args.atol, rate=args.rate, gains=gains)
+                       rtol=args.rtol, atol=args.atol, rate=args.rate, gains=gains, integrator=args.integrator)
     except SimulationError as e:
         print(f"seapkm simulate: error: {e}", file=sys.stderr)
         return EXIT_FAILED
+    except ValueError as e:  # e.g. an output rate that does not divide the control rate (rk4)
+        raise UserError(str(e)) from None
     path = os.path.join(out, "tracking.csv")
     try:
         sim.to_csv(path)
@@ -399,8 +401,11 @@ def build_parser() -> argparse.ArgumentParser:
     sm.add_argument("--offset", type=float, nargs="+", metavar="DX",
                     help="initial platform offset, one number per task coordinate of the model in its order "
                          "(x y z in m, a b c in rad)")
-    sm.add_argument("--rtol", type=float, default=1e-8, help="integrator relative tolerance (default 1e-8)")
-    sm.add_argument("--atol", type=float, default=1e-10, help="integrator absolute tolerance (default 1e-10)")
+    sm.add_argument("--integrator", choices=["rk4", "adaptive"], default="rk4",
+                    help="rk4 (default): the C++ fixed-step RK4 at a 1 kHz control rate, controllers in C++; "
+                         "adaptive: scipy's DOP853 with --rtol/--atol, the reference")
+    sm.add_argument("--rtol", type=float, default=1e-8, help="adaptive integrator's relative tolerance (default 1e-8)")
+    sm.add_argument("--atol", type=float, default=1e-10, help="adaptive integrator's absolute tolerance (default 1e-10)")
     sm.add_argument("--rate", type=float, help="output samples per second (default: the trajectory's)")
     sm.add_argument("--pole", type=float, default=30.0, help="flatness: closed-loop poles at -POLE rad/s (default 30)")
     sm.add_argument("--no-integral", action="store_true", help="flatness: without integral action")

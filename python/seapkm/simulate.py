@@ -8,7 +8,10 @@ seapkm.task_dynamics.task_pose), motor coordinates q_m (n_a) and velocities dq_m
     M_t(x) d2x + c_t(x, dx) + g_t(x) = J_IK^T(x) u      (task dynamics, seapkm.task_dynamics)
     M_m d2q_m + D_m dq_m = tau - u                      (motors)
 
-Integration: scipy.integrate.solve_ivp (DOP853 by default) with rtol/atol exposed.
+Integration: by default the C++ fixed-step RK4 (seapkm._core.SeaSimulator, docs/simulation.md "C++
+integrator"), one step per control period (control_rate, optional substeps), the built-in
+controllers evaluated in C++; integrator="adaptive" is the scipy.integrate.solve_ivp route (DOP853
+by default, rtol/atol exposed), the reference.
 """
 
 from __future__ import annotations
@@ -20,7 +23,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from seapkm.controllers import Controller, Reference, make_controller
+from seapkm import _core
+from seapkm.controllers import (Controller, Flatness, MotorPD, Reference, RigidFeedforward, SeaFeedforward, ZeroForce,
+                                make_controller)
 from seapkm.io_utils import atomic_write_text
 from seapkm.pkm import Pkm, model_from_dict
 from seapkm.solve import SolveError, Solver
@@ -273,7 +278,8 @@ class Simulation:
 def simulate(model: Pkm, trajectory: Trajectory, controller="sea-feedforward", *, plant_model: Pkm | None = None,
              duration: float | None = None, t0: float = 0.0, offset=None, y0=None, rtol: float = 1e-8,
              atol: float = 1e-10, method: str = "DOP853", rate: float | None = None, max_step: float = np.inf,
-             gains: dict | None = None, options=None, stop_error: tuple[float, float] | None = (0.05, 0.5)
+             gains: dict | None = None, options=None, stop_error: tuple[float, float] | None = (0.05, 0.5),
+             integrator: str = "rk4", control_rate: float = 1000.0, substeps: int = 1, hold: bool = False
              ) -> Simulation:
     """Simulate the SEA-PKM plant (plant_model, default: model) under a controller designed on model.
 
@@ -285,6 +291,14 @@ def simulate(model: Pkm, trajectory: Trajectory, controller="sea-feedforward", *
     lost and the run stops (the open-loop feed-forward laws are unstable, so long runs diverge);
     info["lost_at"] is then that time. None: never stop. The plant model must have the model's
     task coordinates and actuators (e.g. seapkm.simulate.scaled_model).
+
+    integrator: "rk4" (default) the C++ fixed-step RK4, one step per control period 1/control_rate
+    (Hz) split into `substeps` RK4 steps, the controller evaluated in C++ (a custom Controller
+    through a Python callback) at every RK4 stage, or with hold=True once per control period and
+    held (zero-order hold; integral states advanced by forward Euler); the output rate must divide
+    control_rate * substeps; tracking loss is checked per control period. rtol, atol, method and
+    max_step apply to "adaptive" only: scipy's solve_ivp with the controller evaluated at every
+    right-hand side (the reference).
     """
     import time
 
@@ -314,6 +328,11 @@ def simulate(model: Pkm, trajectory: Trajectory, controller="sea-feedforward", *
     t_eval = t0 + np.arange(n) / rate
     t_eval = t_eval[t_eval <= t0 + T + 1e-12]
     d = model.task_dof
+    if integrator == "rk4":
+        return _simulate_rk4(reference, ctrl, plant, y0, t0, T, rate, control_rate, substeps, hold, stop_error,
+                             options)
+    if integrator != "adaptive":
+        raise ValueError(f"integrator: expected 'rk4' or 'adaptive', got {integrator!r}")
 
     def rhs(t, y):
         x, dx, qm, dqm = unpack(y, model)
@@ -343,12 +362,80 @@ def simulate(model: Pkm, trajectory: Trajectory, controller="sea-feedforward", *
     if sol.status == -1:
         raise SimulationError(f"integration failed at t = {sol.t[-1]:.6g} s: {sol.message}")
     result = _collect(sol.t, sol.y.T, reference, ctrl, plant, sol.nfev, seconds, options)
+    result.info["integrator"] = "adaptive"
     if sol.status == 1:
         result.info["lost_at"] = float(sol.t_events[0][0])
     return result
 
 
-def _collect(t, Y, reference, ctrl, plant, nfev, seconds, options) -> Simulation:
+def _cpp_controller(ctrl: Controller) -> tuple[str, dict]:
+    """The C++ controller of a Python one: (name, keyword arguments of _core.SeaSimulator)."""
+    kind = type(ctrl)
+    if kind is SeaFeedforward:
+        return "sea-feedforward", {}
+    if kind is RigidFeedforward:
+        return "rigid-feedforward", {}
+    if kind is ZeroForce:
+        return "zero", {}
+    if kind is MotorPD:
+        return "pd", {"kp": np.asarray(ctrl.kp, float), "kd": np.asarray(ctrl.kd, float)}
+    if kind is Flatness:
+        gains = np.concatenate([[ctrl.k_int], ctrl.gains]) if ctrl.integral else np.asarray(ctrl.gains)
+        return "flatness", {"pole": ctrl.pole, "integral": ctrl.integral, "gains": [float(g) for g in gains],
+                            "internal_pole": ctrl.internal_pole}
+
+    def callback(t, x, dx, qm, dqm, z):
+        return ctrl.output(t, x, dx, qm, dqm, z)
+
+    return "python", {"callback": callback, "callback_states": int(ctrl.n_state)}
+
+
+def _simulate_rk4(reference, ctrl, plant, y0, t0, T, rate, control_rate, substeps, hold, stop_error,
+                  options) -> Simulation:
+    """The C++ fixed-step RK4 route of simulate()."""
+    model = reference.model
+    control_rate = float(control_rate)
+    substeps = int(substeps)
+    if not (np.isfinite(control_rate) and control_rate > 0) or substeps < 1:
+        raise ValueError(f"control_rate: expected a positive rate in Hz, substeps >= 1; got {control_rate:g}, "
+                         f"{substeps}")
+    n_periods = int(np.floor(T * control_rate + 1e-9))
+    if n_periods < 1:
+        raise ValueError(f"duration: {T:g} s is shorter than one control period (1/{control_rate:g} s)")
+    every = control_rate / rate
+    record_every = int(round(every))
+    if record_every < 1 or abs(every - record_every) > 1e-9 * every:
+        raise ValueError(f"rate: the output rate {rate:g} Hz must divide the control rate {control_rate:g} Hz "
+                         f"(integrator 'rk4'); choose --rate, or integrator 'adaptive'")
+    # the reference at every RK4 stage time: a table at half the integration step
+    h = 1.0 / (control_rate * substeps)
+    n_ref = 2 * n_periods * substeps + 1
+    t_ref = t0 + np.arange(n_ref) * (h / 2)
+    table = np.ascontiguousarray(reference.trajectory.derivatives(t_ref), dtype=float)
+    name, kwargs = _cpp_controller(ctrl)
+    stop = (np.inf, np.inf) if stop_error is None else (float(stop_error[0]), float(stop_error[1]))
+    sim = _core.SeaSimulator(plant.model._model, model._model, name, float(t0), h / 2, table, step=1.0 / control_rate,
+                             substeps=substeps, hold=bool(hold), options=options, stop_position=stop[0],
+                             stop_rotation=stop[1], **kwargs)
+    ns = plant.n_state
+    y_init = np.zeros(sim.n_state)
+    y_init[:ns] = y0[:ns]
+    out = sim.run(float(t0), y_init, n_periods, record_every)
+    if not out["ok"]:
+        raise SimulationError(f"the plant left the solvable workspace at t = {out['failed_time']:.6g} s: "
+                              f"{out['message']}")
+    k = int(out["records"])
+    result = _collect(out["t"][:k], out["y"][:k], reference, ctrl, plant, int(out["plant_evaluations"]),
+                      float(out["seconds"]), options, tau=out["tau"][:k])
+    result.info.update({"integrator": "rk4", "control_rate": control_rate, "substeps": substeps, "hold": bool(hold),
+                        "steps": int(out["steps"]), "controller_evaluations": int(out["controller_evaluations"]),
+                        "cpu_seconds": float(out["cpu_seconds"])})
+    if out["lost"]:
+        result.info["lost_at"] = float(out["lost_at"])
+    return result
+
+
+def _collect(t, Y, reference, ctrl, plant, nfev, seconds, options, tau=None) -> Simulation:
     model = plant.model
     d, ns = model.task_dof, plant.n_state
     N = len(t)
@@ -360,7 +447,8 @@ def _collect(t, Y, reference, ctrl, plant, nfev, seconds, options) -> Simulation
     u = plant.K * (qm - out["theta"])
     xr = reference.trajectory.derivatives(t)
     ref_pose = np.array([task_pose(reference.model, xr[i, 0]) for i in range(N)]).reshape(N, 4, 4)
-    tau = np.array([ctrl.output(t[i], x[i], dx[i], qm[i], dqm[i], Y[i, ns:])[0] for i in range(N)])
+    if tau is None:
+        tau = np.array([ctrl.output(t[i], x[i], dx[i], qm[i], dqm[i], Y[i, ns:])[0] for i in range(N)])
     poses = out["platform_pose"]
     pos_err = np.linalg.norm(poses[:, :3, 3] - ref_pose[:, :3, 3], axis=1)
     rot_err = np.array([rotation_error(ref_pose[i, :3, :3], poses[i, :3, :3]) for i in range(N)])

@@ -227,7 +227,7 @@ def test_passive_system_conserves_energy(example):
     ref = Reference(plant_model, traj)
     y0 = initial_state(ref, 0.8)
     s = simulate(plant_model, traj, "zero", y0=y0, t0=0.8, duration=0.1, rtol=1e-10, atol=1e-12, rate=100,
-                 stop_error=None)
+                 stop_error=None, integrator="adaptive")
     plant = SeaPkmPlant(plant_model)
     E = [plant.energy(y) for y in s.y]
     total = np.array([e["total"] for e in E])
