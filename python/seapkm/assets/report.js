@@ -189,14 +189,32 @@
   var cam = { az: CAM0.az, el: CAM0.el, dist: CAM0.dist };
   var zFloor = lo[2];
 
-  function camera(w, h) {
+  // zoom that makes the mechanism (all frames, seen from the default camera) fill the view;
+  // computed once per canvas size, so orbiting does not change it
+  var fitCache = { w: 0, h: 0, zoom: 1 };
+  function fitZoom(w, h) {
+    if (fitCache.w === w && fitCache.h === h) return fitCache.zoom;
+    var saved = { az: cam.az, el: cam.el, dist: cam.dist };
+    cam.az = CAM0.az; cam.el = CAM0.el; cam.dist = CAM0.dist;
+    var proj = camera(w, h, 1), dx = 1e-9, dy = 1e-9, step = Math.max(1, Math.floor(NF / 40));
+    for (var fr = 0; fr < NF; fr += step) {
+      chains.forEach(function (c) {
+        c[fr].forEach(function (p) { var q = proj(p); dx = Math.max(dx, Math.abs(q[0] - w / 2)); dy = Math.max(dy, Math.abs(q[1] - h / 2)); });
+      });
+    }
+    cam.az = saved.az; cam.el = saved.el; cam.dist = saved.dist;
+    var zoom = Math.max(0.5, Math.min(4, Math.min(0.40 * w / dx, 0.37 * h / dy)));  // room for the text at the top
+    fitCache = { w: w, h: h, zoom: zoom };
+    return zoom;
+  }
+  function camera(w, h, zoom) {
     var ce = Math.cos(cam.el), eye = [target[0] + cam.dist * ce * Math.cos(cam.az),
       target[1] + cam.dist * ce * Math.sin(cam.az), target[2] + cam.dist * Math.sin(cam.el)];
     var f = [target[0] - eye[0], target[1] - eye[1], target[2] - eye[2]], n = Math.hypot(f[0], f[1], f[2]);
     f = [f[0] / n, f[1] / n, f[2] / n];
     var r = [-Math.sin(cam.az), Math.cos(cam.az), 0];  // also defined when looking straight down
     var u = [r[1] * f[2] - r[2] * f[1], r[2] * f[0] - r[0] * f[2], r[0] * f[1] - r[1] * f[0]];
-    var focal = 1.25 * Math.min(w, h * 1.15);
+    var focal = 1.25 * Math.min(w, h * 1.15) * (zoom === undefined ? fitZoom(w, h) : zoom);
     return function (p) {
       var d = [p[0] - eye[0], p[1] - eye[1], p[2] - eye[2]];
       var zc = Math.max(1e-6, d[0] * f[0] + d[1] * f[1] + d[2] * f[2]);
