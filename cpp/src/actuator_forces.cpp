@@ -265,16 +265,19 @@ PkmStatus actuator_forces_u(const PkmModel& model, PkmData& data, const PkmOptio
 
 namespace {
 
+// Every entry point starts with clean diagnostics and finite task coordinates.
+bool task_input_ok(const PkmModel& model, PkmData& data, const TaskDerivatives& x) noexcept {
+  data.failed_limb = data.failed_joint = data.failed_order = -1;
+  data.failed_value = 0.0;
+  data.status = x.topRows(model.task_dof).allFinite() ? PkmStatus::ok : PkmStatus::non_finite_input;
+  return data.status == PkmStatus::ok;
+}
+
 // platform motion from task coordinates, then the actuator forces to the given order
 template <int Order>
 PkmStatus solve_task_impl(const PkmModel& model, PkmData& data, const TaskDerivatives& x,
                           const PkmOptions& options) noexcept {
-  data.failed_limb = data.failed_joint = data.failed_order = -1;
-  data.failed_value = 0.0;
-  if (!x.topRows(model.task_dof).allFinite()) {
-    data.status = PkmStatus::non_finite_input;
-    return data.status;
-  }
+  if (!task_input_ok(model, data, x)) return data.status;
   platform_motion(model, data, x);
   return actuator_forces_impl<Order>(model, data, options);
 }
@@ -293,12 +296,7 @@ PkmStatus solve_task_sample_u(const PkmModel& model, PkmData& data, const TaskDe
 
 PkmStatus track_limb_positions(const PkmModel& model, PkmData& data, const TaskDerivatives& x,
                                const PkmOptions& options) noexcept {
-  data.failed_limb = data.failed_joint = data.failed_order = -1;
-  data.failed_value = 0.0;
-  if (!x.topRows(model.task_dof).allFinite()) {
-    data.status = PkmStatus::non_finite_input;
-    return data.status;
-  }
+  if (!task_input_ok(model, data, x)) return data.status;
   platform_pose(model, data, x);
   if (!data.C_p.R.allFinite() || !data.C_p.r.allFinite()) {
     data.status = PkmStatus::non_finite_input;

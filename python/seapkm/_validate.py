@@ -82,3 +82,19 @@ def yaml_error_line(e) -> str:
     if mark is not None:
         return f"malformed YAML at line {mark.line + 1}, column {mark.column + 1}: {problem}"
     return f"malformed YAML: {problem}"
+
+
+TASK_NAMES = ("x", "y", "z", "a", "b", "c")
+
+
+def task_names(value, where: str) -> list[str]:
+    """Task coordinate names: a non-empty, ordered subset of x y z a b c."""
+    if not isinstance(value, list) or not value:
+        fail(where, "expected a list of task coordinates, an ordered subset of [x, y, z, a, b, c]")
+    for name in value:
+        if not isinstance(name, str) or name not in TASK_NAMES:
+            fail(where, f"unknown task coordinate {_short(name)} (allowed: x, y, z, a, b, c)")
+    idx = [TASK_NAMES.index(n) for n in value]
+    if len(set(idx)) != len(idx) or idx != sorted(idx):
+        fail(where, f"task coordinates must be distinct and in the order x, y, z, a, b, c, got {value}")
+    return list(value)

@@ -13,7 +13,7 @@ import numpy as np
 import yaml
 
 from seapkm import _core, _yaml
-from seapkm._validate import yaml_error_line, as_matrix3, as_number, as_vector, fail
+from seapkm._validate import TASK_NAMES, yaml_error_line, as_matrix3, as_number, as_vector, fail, task_names
 from seapkm.chain import body_spec, joint_spec
 
 __all__ = ["Pkm", "load_model", "model_from_dict", "rpy_matrix", "ModelError"]
@@ -22,7 +22,6 @@ _TOP_KEYS = {"seapkm", "name", "gravity", "platform", "limbs", "actuators", "des
 _PLATFORM_KEYS = {"position", "rpy", "mass", "com", "inertia", "task"}
 _LIMB_KEYS = {"name", "joints", "bodies", "attach"}
 _ACTUATOR_KEYS = {"stiffness", "motor_inertia", "motor_damping", "redundancy", "weights"}
-TASK_NAMES = ("x", "y", "z", "a", "b", "c")
 
 
 class ModelError(ValueError):
@@ -55,15 +54,7 @@ def _require(d, key, where):
 
 def parse_task(value, where: str = "platform.task") -> list[str]:
     """Task coordinate names: an ordered, non-empty subset of x y z a b c."""
-    if not isinstance(value, list) or not value:
-        fail(where, "expected a list of task coordinates, an ordered subset of [x, y, z, a, b, c]")
-    for name in value:
-        if not isinstance(name, str) or name not in TASK_NAMES:
-            fail(where, f"unknown task coordinate {name!r} (allowed: x, y, z, a, b, c)")
-    idx = [TASK_NAMES.index(n) for n in value]
-    if len(set(idx)) != len(idx) or idx != sorted(idx):
-        fail(where, f"task coordinates must be distinct and in the order x, y, z, a, b, c, got {value}")
-    return list(value)
+    return task_names(value, where)
 
 
 class Pkm:

@@ -14,11 +14,9 @@ import numpy as np
 import yaml
 
 from seapkm import _yaml
-from seapkm._validate import yaml_error_line, as_number, as_vector, fail
+from seapkm._validate import TASK_NAMES, yaml_error_line, as_number, as_vector, fail, task_names
 
 __all__ = ["Trajectory", "Sinusoid", "PointToPoint", "load_trajectory", "trajectory_from_dict", "TrajectoryError"]
-
-TASK_NAMES = ("x", "y", "z", "a", "b", "c")
 
 
 class TrajectoryError(ValueError):
@@ -35,18 +33,11 @@ def vector_length(value, where: str) -> int:
 
 
 def parse_coordinates(value, n: int | None, where: str = "coordinates") -> list[str]:
-    """Names of the task coordinates of a trajectory: an ordered subset of x y z a b c."""
-    if not isinstance(value, list) or not value:
-        fail(where, "expected a list of task coordinates, an ordered subset of [x, y, z, a, b, c]")
-    for name in value:
-        if not isinstance(name, str) or name not in TASK_NAMES:
-            fail(where, f"unknown task coordinate {name!r} (allowed: x, y, z, a, b, c)")
-    idx = [TASK_NAMES.index(c) for c in value]
-    if len(set(idx)) != len(idx) or idx != sorted(idx):
-        fail(where, f"task coordinates must be distinct and in the order x, y, z, a, b, c, got {value}")
-    if n is not None and len(value) != n:
-        fail(where, f"{len(value)} coordinates named but the vectors have {n} entries")
-    return list(value)
+    """Names of the task coordinates of a trajectory (n entries when n is given)."""
+    names = task_names(value, where)
+    if n is not None and len(names) != n:
+        fail(where, f"{len(names)} coordinates named but the vectors have {n} entries")
+    return names
 
 
 class Trajectory:

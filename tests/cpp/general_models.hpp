@@ -60,6 +60,18 @@ inline Vector3 planar_elbow(const Vector3& b, const Vector3& p, double l1, doubl
   return b + a * e + side * h * n;
 }
 
+// A planar R-R-R limb in the xy plane, base b (actuated), elbow e, platform joint p: a proximal
+// and a distal rod, the platform-side body massless.
+inline seapkm::LimbSpec planar_rrr_limb(int index, const Vector3& b, const Vector3& e, const Vector3& p) {
+  const Vector3 z = Vector3::UnitZ();
+  seapkm::LimbSpec limb;
+  limb.name = "limb" + std::to_string(index + 1);
+  limb.joints = {revolute(z, b), revolute(z, e), revolute(z, p)};
+  limb.bodies = {rod(0.25, b, e), rod(0.15, e, p), seapkm::BodySpec()};
+  limb.actuated_joints = {0};
+  return limb;
+}
+
 // Planar n-RRR in a vertical plane (xy, gravity -y): actuated base revolutes, task x, y, c;
 // n = 4 is redundant (weighted minimum-norm with the given weights, empty = all 1).
 inline GeneralModel make_planar_nrrr(int n = 3, std::vector<double> weights = {}) {
@@ -71,18 +83,11 @@ inline GeneralModel make_planar_nrrr(int n = 3, std::vector<double> weights = {}
   g.platform.inertia = Vector3(1e-3, 1e-3, 2e-3).asDiagonal();
   g.platform.com = Vector3(0.004, -0.003, 0.0);
   g.platform.task = {0, 1, 5};
-  const Vector3 z = Vector3::UnitZ();
   for (int i = 0; i < n; ++i) {
     const double phi = kPi / 2 + 2.0 * kPi * i / n;
     const Vector3 b(0.25 * std::cos(phi), 0.25 * std::sin(phi), 0.0);
     const Vector3 p(0.06 * std::cos(phi), 0.06 * std::sin(phi), 0.0);
-    const Vector3 e = planar_elbow(b, p, 0.14, 0.14, 1.0);
-    seapkm::LimbSpec limb;
-    limb.name = "limb" + std::to_string(i + 1);
-    limb.joints = {revolute(z, b), revolute(z, e), revolute(z, p)};
-    limb.bodies = {rod(0.25, b, e), rod(0.15, e, p), seapkm::BodySpec()};
-    limb.actuated_joints = {0};
-    g.limbs.push_back(limb);
+    g.limbs.push_back(planar_rrr_limb(i, b, planar_elbow(b, p, 0.14, 0.14, 1.0), p));
     g.actuators.push_back(sea(50.0 + 10.0 * i, 0.02, 0.1 * i));
   }
   if (n > 3) {
@@ -100,17 +105,10 @@ inline GeneralModel make_five_bar() {
   g.gravity = Vector3(0.0, -9.81, 0.0);
   g.platform.home = Pose(Matrix3::Identity(), Vector3(0.0, 0.26, 0.0));
   g.platform.task = {0, 1};  // massless platform (mass 0): free to turn about its pin
-  const Vector3 z = Vector3::UnitZ();
   for (int i = 0; i < 2; ++i) {
     const double s = i == 0 ? -1.0 : 1.0;
     const Vector3 b(0.075 * s, 0.0, 0.0), p = g.platform.home.r;
-    const Vector3 e = planar_elbow(b, p, 0.16, 0.22, -s);
-    seapkm::LimbSpec limb;
-    limb.name = "limb" + std::to_string(i + 1);
-    limb.joints = {revolute(z, b), revolute(z, e), revolute(z, p)};
-    limb.bodies = {rod(0.25, b, e), rod(0.15, e, p), seapkm::BodySpec()};
-    limb.actuated_joints = {0};
-    g.limbs.push_back(limb);
+    g.limbs.push_back(planar_rrr_limb(i, b, planar_elbow(b, p, 0.16, 0.22, -s), p));
     g.actuators.push_back(sea(40.0, 0.01, 0.05));
   }
   g.amplitude << 0.03, 0.02, 0, 0, 0, 0;

@@ -339,6 +339,24 @@ void expect_bitwise_equal(const PkmOutputs& a, const PkmOutputs& b, const char* 
   EXPECT_TRUE(bitwise_equal(a.d2qm, b.d2qm)) << who << ": d2qm";
 }
 
+// Two threads sharing one model, each with its own PkmData built before they start, started
+// together to maximise overlap.
+void run_two_threads(const PkmModel& model, const PkmRun& runA, const PkmRun& runB, PkmOutputs& outA,
+                     PkmOutputs& outB) {
+  PkmData dA(model), dB(model);
+  std::atomic<int> ready{0};
+  auto worker = [&](PkmData& d, const PkmRun& run, PkmOutputs& out) {
+    ready.fetch_add(1);
+    while (ready.load() < 2) {
+    }
+    run_ticks(model, d, run, out);
+  };
+  std::thread tA(worker, std::ref(dA), std::cref(runA), std::ref(outA));
+  std::thread tB(worker, std::ref(dB), std::cref(runB), std::ref(outB));
+  tA.join();
+  tB.join();
+}
+
 TEST(ZeroAllocation, ThreadsSharingOneModelMatchSingleThreadedRun) {
   const GoughStewart gs = make_gough_stewart();
   const PkmModel model = gs.model();  // shared, read-only
@@ -353,18 +371,7 @@ TEST(ZeroAllocation, ThreadsSharingOneModelMatchSingleThreadedRun) {
   }
   // concurrent: each thread its own PkmData, built before the threads start
   PkmOutputs outA(runA.x.size()), outB(runB.x.size());
-  PkmData dA(model), dB(model);
-  std::atomic<int> ready{0};
-  auto worker = [&](PkmData& d, const PkmRun& run, PkmOutputs& out) {
-    ready.fetch_add(1);
-    while (ready.load() < 2) {
-    }  // start together to maximise overlap
-    run_ticks(model, d, run, out);
-  };
-  std::thread tA(worker, std::ref(dA), std::cref(runA), std::ref(outA));
-  std::thread tB(worker, std::ref(dB), std::cref(runB), std::ref(outB));
-  tA.join();
-  tB.join();
+  run_two_threads(model, runA, runB, outA, outB);
 
   for (int s : refA.status) ASSERT_EQ(s, static_cast<int>(PkmStatus::ok));
   for (int s : refB.status) ASSERT_EQ(s, static_cast<int>(PkmStatus::ok));
@@ -404,18 +411,7 @@ TEST(ZeroAllocation, GeneralModelsDoNotAllocateAndThreadsMatch) {
     for (int s : refA.status) ASSERT_EQ(s, static_cast<int>(PkmStatus::ok)) << g.name;
     for (int s : refB.status) ASSERT_EQ(s, static_cast<int>(PkmStatus::ok)) << g.name;
     PkmOutputs outA(runA.x.size()), outB(runB.x.size());
-    PkmData dA(model), dB(model);
-    std::atomic<int> ready{0};
-    auto worker = [&](PkmData& d, const PkmRun& run, PkmOutputs& out) {
-      ready.fetch_add(1);
-      while (ready.load() < 2) {
-      }
-      run_ticks(model, d, run, out);
-    };
-    std::thread tA(worker, std::ref(dA), std::cref(runA), std::ref(outA));
-    std::thread tB(worker, std::ref(dB), std::cref(runB), std::ref(outB));
-    tA.join();
-    tB.join();
+    run_two_threads(model, runA, runB, outA, outB);
     expect_bitwise_equal(outA, refA, g.name.c_str());
     expect_bitwise_equal(outB, refB, g.name.c_str());
     EXPECT_EQ(outA.news + outA.mallocs + outB.news + outB.mallocs, 0) << g.name;
