@@ -1,21 +1,36 @@
 """Benchmarks of seapkm against the routes a user would otherwise take, measured in one run.
 
-    python benchmarks/run.py [--quick] [--out benchmarks/results.json]
+    python benchmarks/run.py [--quick] [--out benchmarks/results.json] [--no-native] [--no-pinocchio-cpp]
 
 Per model (the Recupera torso 6-UPS, a seeded random 6-UPS and the planar 3-RRR of examples/models),
-on 10^4 samples of a trajectory (the Pinocchio route for the two hexapods only):
-  seapkm_u_ns, seapkm_full_ns, finite_difference_full_ns   C++ (benchmarks/bench_seapkm.cpp),
-      single thread, median over blocks of 64 samples after a warm-up pass (portable x86-64 build)
+on 10^4 samples of a trajectory (the Pinocchio routes for the two hexapods only). The C++ programs
+run in alternating rounds (seapkm, Pinocchio, seapkm, ...; within a program the routes alternate
+pass by pass); every figure is a median, single thread, over blocks of 64 samples after warm-up:
+  seapkm_u_ns, seapkm_full_ns          benchmarks/bench_seapkm.cpp (portable x86-64 build)
+  finite_difference_full_ns            u-solve + 5-point central differences of u along the
+      trajectory: lookahead 2 samples (non-causal), 1 u-solve per sample
+  fd_causal_ns                         u-solve + 5-point backward differences over the past 4
+      samples: lookahead 0, 1 u-solve per sample
+  fd_local3_ns, fd_local5_ns           u at t and t +- k delta on the current sample's Taylor
+      polynomial of the task motion: lookahead 0, 3 / 5 u-solves per sample
   seapkm_u_native_ns, seapkm_full_native_ns   the same, built with -DSEAPKM_NATIVE=ON
       (-march=native; skipped with --no-native or if that build fails)
-  python_batch_ns_per_sample   seapkm.Solver.solve_task_batch over the 10^4 samples, median of 7
-      (thread CPU time, so that other processes on a shared machine do not inflate it)
-  pinocchio_full_ns            each limb a Pinocchio model fed with seapkm's limb IK (q..d3q):
-      u by rnea and the projection A u = b; du by the chain rule through computeRNEADerivatives
-      and the frame-Jacobian time variation; d2u by central differences of du along the
-      trajectory (one du per sample). Pinocchio's Python bindings (C++ underneath).
-  *_du_rel_err, *_d2u_rel_err  max |route - seapkm| / max |seapkm| over the samples.
-Writes the JSON (a list, one entry per model) and prints a table.
+  pinocchio_cpp_full_ns                benchmarks/pinocchio/bench_pinocchio.cpp, Pinocchio in C++
+      (header-only, the pin wheel's headers, same compiler and flags): seapkm's limb IK to d3q, one
+      computeRNEADerivatives per limb, u by A u = b, du by the chain rule, d2u by central differences
+      of du (non-causal, lookahead 1 sample); _dyn_ns: the same without the IK (precomputed)
+  pinocchio_cpp_exact_ns               the same with ComputeRNEASecondOrderDerivatives: exact d2u
+      (IK to d4q included; _dyn_ns without it)
+  seapkm_ik3_ns                        seapkm's IK alone (platform motion, limbs to d3q)
+  python_batch_ns(_per_sample)         seapkm.Solver.solve_task_batch over the 10^4 samples, median
+      of 7 (thread CPU time, so that other processes on a shared machine do not inflate it)
+  pinocchio_python_full_ns (= pinocchio_full_ns, the older key)   extra: the lean Pinocchio route
+      written in Python (Pinocchio's bindings + numpy), thread CPU time over the whole trajectory
+  *_rel_err   max over every sample of the trajectory where the route is defined of
+      |route - seapkm| / max |seapkm| (whole trajectory, not a window)
+  clock_ghz   core clock from a timed chain of dependent multiplies
+Writes the JSON (a list, one entry per model) and prints the tables. The Pinocchio C++ build is
+optional: if it cannot be configured or built, the reason is printed and the rest goes on.
 """
 
 from __future__ import annotations
@@ -104,13 +119,56 @@ def build_cpp(build_dir: str, native: bool = False) -> str:
     return os.path.join(build_dir, "benchmarks", "seapkm_bench")
 
 
-def run_cpp(exe, model, t, x, work, min_seconds):
+def cmeel_prefix():
+    """The cmeel.prefix of the pin wheel (its headers and CMake configs), or None."""
+    for p in sys.path:
+        cand = os.path.join(p, "cmeel.prefix")
+        if os.path.isdir(os.path.join(cand, "lib", "cmake", "pinocchio")):
+            return cand
+    return None
+
+
+def build_pinocchio_cpp(build_dir: str):
+    """Configure and build benchmarks/pinocchio (a separate CMake project); None with the reason
+    printed if that fails (no pin wheel, a configuration or compile error)."""
+    prefix = cmeel_prefix()
+    if prefix is None:
+        print("Pinocchio C++ baseline skipped: no cmeel.prefix with Pinocchio's CMake config on sys.path "
+              "(pip install pin)", file=sys.stderr)
+        return None
+    cfg = ["cmake", "-S", os.path.join(ROOT, "benchmarks", "pinocchio"), "-B", build_dir,
+           "-DCMAKE_BUILD_TYPE=Release", f"-DCMAKE_PREFIX_PATH={prefix}", f"-DPython_EXECUTABLE={sys.executable}"]
+    for step, cmd in (("configure", cfg),
+                      ("build", ["cmake", "--build", build_dir, "-j2", "--target", "seapkm_bench_pinocchio"])):
+        r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        if r.returncode != 0:
+            tail = "\n".join(r.stdout.strip().splitlines()[-15:])
+            print(f"Pinocchio C++ baseline skipped: cmake {step} failed:\n{tail}", file=sys.stderr)
+            return None
+    return os.path.join(build_dir, "seapkm_bench_pinocchio")
+
+
+def write_inputs(model, t, x, work):
     mpath, spath = os.path.join(work, "model.txt"), os.path.join(work, "samples.txt")
     export_text.write_model_text(model, mpath)
     export_text.write_task_samples(t, x, spath)
-    out = subprocess.run([exe, mpath, spath, "--min-seconds", str(min_seconds)], check=True, capture_output=True,
+    return mpath, spath
+
+
+def run_cpp(exe, paths, min_seconds, extra=()):
+    out = subprocess.run([exe, *paths, "--min-seconds", str(min_seconds), *extra], check=True, capture_output=True,
                          text=True).stdout
     return json.loads(out)
+
+
+def median_of_runs(runs):
+    """Per key the median over the runs for times (*_ns), the first run's value otherwise."""
+    res = dict(runs[0])
+    for k in res:
+        if k.endswith("_ns") or k == "clock_ghz":
+            vals = [r[k] for r in runs]
+            res[k] = statistics.median(vals) if k != "clock_ghz" else max(vals)
+    return res
 
 
 # ------------------------------------------------------------------------------------------------
@@ -193,33 +251,29 @@ class PinocchioRoute:
         return u, du
 
 
-def pinocchio_full(model, out, t, idx):
-    """Time per sample and du, d2u of the Pinocchio route at the samples idx (interior ones)."""
+def pinocchio_python_full(model, out, t):
+    """Time per sample and the errors of the Pinocchio route from Python over the whole trajectory:
+    du at every sample, d2u by central differences of du (samples 1 .. N-2)."""
     route = PinocchioRoute(model)
     q, dq, d2q, d3q = out["q"], out["dq"], out["d2q"], out["d3q"]
-    lo, hi = idx[0] - 1, idx[-1] + 1
-    du = {}
-    for i in range(lo, hi + 1):  # warm-up on a few samples
+    N = len(t)
+    for i in range(5):  # warm-up
         route.u_du(q[i], dq[i], d2q[i], d3q[i])
-        if i > lo + 3:
-            break
+    u = np.empty((N, 6))
+    du = np.empty((N, 6))
     start = time.thread_time()
-    for i in range(lo, hi + 1):
-        du[i] = route.u_du(q[i], dq[i], d2q[i], d3q[i])[1]
+    for i in range(N):
+        u[i], du[i] = route.u_du(q[i], dq[i], d2q[i], d3q[i])
     elapsed = time.thread_time() - start
     h = t[1] - t[0]
-    du_p = np.array([du[i] for i in idx])
-    d2u_p = np.array([(du[i + 1] - du[i - 1]) / (2 * h) for i in idx])
+    d2u = (du[2:] - du[:-2]) / (2 * h)
     # one du per sample along a trajectory (each du serves its neighbours' d2u)
-    return elapsed / (hi - lo + 1) * 1e9, du_p, d2u_p
+    return elapsed / N * 1e9, rel(u, out["u"]), rel(du, out["du"]), rel_ref(d2u, out["d2u"][1:-1], out["d2u"])
 
 
-def finite_difference_accuracy(out, t):
-    u = out["u"]
-    h = t[1] - t[0]
-    du = (u[:-4] - 8 * u[1:-3] + 8 * u[3:-1] - u[4:]) / (12 * h)
-    d2u = (-u[:-4] + 16 * u[1:-3] - 30 * u[2:-2] + 16 * u[3:-1] - u[4:]) / (12 * h * h)
-    return rel(du, out["du"][2:-2]), rel(d2u, out["d2u"][2:-2])
+def rel_ref(a, ref_part, ref):
+    """max |a - ref_part| / max |ref| (ref over the whole trajectory)."""
+    return float(np.max(np.abs(a - ref_part)) / np.max(np.abs(ref)))
 
 
 def rel(a, ref):
@@ -228,17 +282,52 @@ def rel(a, ref):
 
 # ------------------------------------------------------------------------------------------------
 
-def bench_model(name, model, traj, exe, work, quick, exe_native=None):
+SEAPKM_KEYS = ("seapkm_u_ns", "seapkm_full_ns", "finite_difference_full_ns", "fd_causal_ns", "fd_local3_ns",
+               "fd_local5_ns", "finite_difference_full_du_rel_err", "finite_difference_full_d2u_rel_err",
+               "fd_causal_du_rel_err", "fd_causal_d2u_rel_err", "fd_local3_du_rel_err", "fd_local3_d2u_rel_err",
+               "fd_local5_du_rel_err", "fd_local5_d2u_rel_err", "fd_local_step_s", "clock_ghz",
+               "seapkm_full_single_p99_ns")
+PIN_KEYS = ("pinocchio_cpp_full_ns", "pinocchio_cpp_full_dyn_ns", "pinocchio_cpp_exact_ns",
+            "pinocchio_cpp_exact_dyn_ns", "seapkm_ik3_ns", "pinocchio_cpp_full_u_rel_err",
+            "pinocchio_cpp_full_du_rel_err", "pinocchio_cpp_full_d2u_rel_err", "pinocchio_cpp_full_d2u_err_at_s",
+            "pinocchio_cpp_exact_u_rel_err", "pinocchio_cpp_exact_du_rel_err", "pinocchio_cpp_exact_d2u_rel_err",
+            "pinocchio_version")
+
+
+def bench_model(name, model, traj, exe, work, quick, exe_native=None, exe_pin=None):
     t, x = samples(traj)
     entry = {"cpu": cpu_model(), "model": name, "samples": len(t), "sample_step_s": float(t[1] - t[0])}
-    cpp = run_cpp(exe, model, t, x, work, 0.3 if quick else 2.0)
-    entry.update({k: cpp[k] for k in ("seapkm_u_ns", "seapkm_full_ns", "finite_difference_full_ns")})
-    entry["seapkm_full_single_p99_ns"] = cpp["seapkm_full_single_p99_ns"]
-    if exe_native:
-        # the same C++ benchmark built with -DSEAPKM_NATIVE=ON (-march=native: AVX2/FMA here)
-        nat = run_cpp(exe_native, model, t, x, work, 0.3 if quick else 2.0)
+    paths = write_inputs(model, t, x, work)
+    hexapod = model.task_dof == 6 and model.n_actuators == 6 and len(model.spec["limbs"]) == 6
+    secs = 0.3 if quick else 2.0
+    rounds = 1 if quick else 3
+    runs, runs_nat, runs_pin = [], [], []
+    for _ in range(rounds):  # the programs alternate, round by round
+        runs.append(run_cpp(exe, paths, secs))
+        if exe_pin and hexapod:
+            try:
+                runs_pin.append(run_cpp(exe_pin, paths, secs))
+            except subprocess.CalledProcessError as e:
+                print(f"Pinocchio C++ baseline failed on {name}: {e.stderr.strip()}", file=sys.stderr)
+                exe_pin = None
+        if exe_native:
+            # the same C++ benchmark built with -DSEAPKM_NATIVE=ON (-march=native)
+            runs_nat.append(run_cpp(exe_native, paths, secs))
+    cpp = median_of_runs(runs)
+    entry.update({k: cpp[k] for k in SEAPKM_KEYS})
+    entry["finite_difference_du_rel_err"] = cpp["finite_difference_full_du_rel_err"]
+    entry["finite_difference_d2u_rel_err"] = cpp["finite_difference_full_d2u_rel_err"]
+    if runs_nat:
+        nat = median_of_runs(runs_nat)
         entry["seapkm_u_native_ns"] = nat["seapkm_u_ns"]
         entry["seapkm_full_native_ns"] = nat["seapkm_full_ns"]
+    if runs_pin:
+        pin = median_of_runs(runs_pin)
+        entry.update({k: pin[k] for k in PIN_KEYS})
+        # seapkm's full sample timed inside the Pinocchio program, pass for pass with its routes
+        entry["seapkm_full_in_pinocchio_run_ns"] = pin["seapkm_full_ns"]
+        entry["speedup_vs_pinocchio_cpp_full"] = pin["pinocchio_cpp_full_ns"] / pin["seapkm_full_ns"]
+        entry["speedup_vs_pinocchio_cpp_exact"] = pin["pinocchio_cpp_exact_ns"] / pin["seapkm_full_ns"]
 
     solver = seapkm.Solver(model)
     times = []
@@ -248,35 +337,23 @@ def bench_model(name, model, traj, exe, work, quick, exe_native=None):
         out = solver.solve_task_batch(x)
         times.append(time.thread_time() - t0)
     entry["python_batch_ns_per_sample"] = statistics.median(times) / len(t) * 1e9
+    entry["python_batch_ns"] = entry["python_batch_ns_per_sample"]
     entry["python_batch_overhead"] = entry["python_batch_ns_per_sample"] / entry["seapkm_full_ns"] - 1.0
 
-    fd_du, fd_d2u = finite_difference_accuracy(out, t)
-    entry["finite_difference_du_rel_err"] = fd_du
-    entry["finite_difference_d2u_rel_err"] = fd_d2u
-    if model.task_dof != 6 or model.n_actuators != 6:
-        # the Pinocchio route below is written for the hexapod's A u = b
+    if not hexapod:
+        # the Pinocchio routes are written for the hexapod's A u = b
         return entry
-    n_pin = 100 if quick else 600
-    # a contiguous window: the central difference of du needs the neighbours
-    start = len(t) // 3
-    idx = np.arange(start, start + n_pin)
-    pin_ns, du_p, d2u_p = pinocchio_full(model, out, t, idx)
-    entry["pinocchio_full_ns"] = pin_ns
-    entry["pinocchio_du_rel_err"] = rel(du_p, out["du"][idx])
-    entry["pinocchio_d2u_rel_err"] = rel(d2u_p, out["d2u"][idx])
-    entry["speedup_vs_pinocchio"] = pin_ns / entry["seapkm_full_ns"]
+    # extra: the lean route from Python (bindings + numpy), whole trajectory
+    pin_ns, e_u, e_du, e_d2u = pinocchio_python_full(model, out, t)
+    entry["pinocchio_python_full_ns"] = entry["pinocchio_full_ns"] = pin_ns
+    entry["pinocchio_python_u_rel_err"] = e_u
+    entry["pinocchio_du_rel_err"] = entry["pinocchio_python_du_rel_err"] = e_du
+    entry["pinocchio_d2u_rel_err"] = entry["pinocchio_python_d2u_rel_err"] = e_d2u
+    entry["speedup_vs_pinocchio"] = entry["speedup_vs_pinocchio_python"] = pin_ns / entry["seapkm_full_ns"]
     return entry
 
 
-def print_table(results):
-    cols = [("model", "model", "{}"), ("seapkm_u_ns", "u [us]", "{:.2f}"), ("seapkm_full_ns", "full [us]", "{:.2f}"),
-            ("seapkm_full_native_ns", "full native [us]", "{:.2f}"),
-            ("python_batch_ns_per_sample", "py batch [us]", "{:.2f}"),
-            ("finite_difference_full_ns", "FD [us]", "{:.2f}"), ("pinocchio_full_ns", "pinocchio [us]", "{:.1f}"),
-            ("speedup_vs_pinocchio", "x pin", "{:.1f}"), ("pinocchio_du_rel_err", "pin du err", "{:.1e}"),
-            ("pinocchio_d2u_rel_err", "pin d2u err", "{:.1e}"),
-            ("finite_difference_du_rel_err", "FD du err", "{:.1e}"),
-            ("finite_difference_d2u_rel_err", "FD d2u err", "{:.1e}")]
+def _table(results, cols, note):
     rows = []
     for r in results:
         row = []
@@ -291,7 +368,32 @@ def print_table(results):
     print("  ".join(h.rjust(w) for (_, h, _), w in zip(cols, widths)))
     for row in rows:
         print("  ".join(c.rjust(w) for c, w in zip(row, widths)))
-    print(f"cpu: {results[0]['cpu']}; times per sample, single thread")
+    print(note)
+
+
+def print_table(results):
+    f2, e1 = "{:.2f}", "{:.1e}"
+    _table(results, [("model", "model", "{}"), ("seapkm_u_ns", "u", f2), ("seapkm_full_ns", "full", f2),
+                     ("seapkm_full_native_ns", "full native", f2), ("python_batch_ns_per_sample", "py batch", f2),
+                     ("finite_difference_full_ns", "FD central", f2), ("fd_causal_ns", "FD causal", f2),
+                     ("fd_local3_ns", "FD local3", f2), ("fd_local5_ns", "FD local5", f2),
+                     ("pinocchio_cpp_full_ns", "pin C++", f2), ("pinocchio_cpp_exact_ns", "pin C++ exact", f2),
+                     ("pinocchio_python_full_ns", "pin Python", "{:.1f}"),
+                     ("speedup_vs_pinocchio_cpp_full", "x pin C++", "{:.1f}"),
+                     ("speedup_vs_pinocchio_cpp_exact", "x pin exact", "{:.1f}")],
+           "times per sample [us], single thread; pin C++ includes seapkm's limb IK; "
+           "x pin: seapkm_full timed in the Pinocchio program's run")
+    _table(results, [("model", "model", "{}"),
+                     ("pinocchio_cpp_full_du_rel_err", "pin du", e1), ("pinocchio_cpp_full_d2u_rel_err", "pin d2u", e1),
+                     ("pinocchio_cpp_exact_du_rel_err", "exact du", e1),
+                     ("pinocchio_cpp_exact_d2u_rel_err", "exact d2u", e1),
+                     ("finite_difference_full_du_rel_err", "central du", e1),
+                     ("finite_difference_full_d2u_rel_err", "central d2u", e1),
+                     ("fd_causal_du_rel_err", "causal du", e1), ("fd_causal_d2u_rel_err", "causal d2u", e1),
+                     ("fd_local3_du_rel_err", "local3 du", e1), ("fd_local3_d2u_rel_err", "local3 d2u", e1),
+                     ("fd_local5_du_rel_err", "local5 du", e1), ("fd_local5_d2u_rel_err", "local5 d2u", e1)],
+           "errors: max over the whole trajectory of |route - seapkm| / max |seapkm|")
+    print(f"cpu: {results[0]['cpu']}, clock {results[0].get('clock_ghz', 0):.2f} GHz (dependent-multiply loop)")
 
 
 def main(argv=None) -> int:
@@ -301,6 +403,8 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="fewer repetitions (a smoke run)")
     ap.add_argument("--no-native", action="store_true",
                     help="skip the second C++ build with -DSEAPKM_NATIVE=ON (-march=native)")
+    ap.add_argument("--no-pinocchio-cpp", action="store_true",
+                    help="skip the Pinocchio C++ baseline (benchmarks/pinocchio, built in BUILD_DIR-pin)")
     args = ap.parse_args(argv)
     exe = build_cpp(args.build_dir)
     exe_native = None
@@ -309,9 +413,11 @@ def main(argv=None) -> int:
             exe_native = build_cpp(args.build_dir + "-native", native=True)
         except subprocess.CalledProcessError as e:  # e.g. a compiler without -march=native
             print(f"native build failed ({e}); portable figures only", file=sys.stderr)
+    exe_pin = None if args.no_pinocchio_cpp else build_pinocchio_cpp(args.build_dir + "-pin")
     work = os.path.join(args.build_dir, "data")
     os.makedirs(work, exist_ok=True)
-    results = [bench_model(*make(), exe, work, args.quick, exe_native) for make in (torso, random_ups, planar_3rrr)]
+    results = [bench_model(*make(), exe, work, args.quick, exe_native, exe_pin)
+               for make in (torso, random_ups, planar_3rrr)]
     with open(args.out, "w", encoding="utf-8") as f:
         json.dump(results, f, indent=2)
         f.write("\n")
