@@ -45,15 +45,25 @@ def _load(model_path, traj_path=None):
     from seapkm.pkm import load_model
     from seapkm.trajectory import load_trajectory
 
+    from seapkm.trajectory import TrajectoryError
+
     model = load_model(model_path)
     traj = load_trajectory(traj_path) if traj_path else None
+    if traj is not None:
+        try:
+            traj.check_model(model.task)  # one entry per task coordinate of this model
+        except ValueError as e:
+            raise TrajectoryError(f"{traj_path}: {e}") from None
     return model, traj
 
 
 def _options(args):
     from seapkm.solve import SolverOptions
 
-    return SolverOptions(max_condition=args.max_condition, check_joint_limits=not args.no_limits)
+    try:
+        return SolverOptions(max_condition=args.max_condition, check_joint_limits=not args.no_limits)
+    except ValueError as e:
+        raise UserError(f"--{str(e).replace('_', '-')}") from None
 
 
 def _prepare_out_dir(path: str) -> str:

@@ -421,3 +421,25 @@ def test_quiet_and_json_summaries(tmp_path, capsys):
     assert code == EXIT_FAILED and d["trajectory"]["ok"] is False and "t = " in d["trajectory"]["error"]
     code, out, err = _run(capsys, "check", model_path, far, "--quiet")
     assert code == EXIT_FAILED and out == ""
+
+
+@pytest.mark.parametrize("command", ["check", "solve", "simulate"])
+def test_trajectory_of_another_model_is_an_input_error(tmp_path, capsys, command):
+    """A hexapod trajectory (six coordinates) on the planar 3-RRR: exit 2 naming both sizes."""
+    args = [command, os.path.join(ROOT, "examples", "models", "planar_3rrr.yaml"),
+            os.path.join(ROOT, "examples", "trajectories", "torso_rehab.yaml")]
+    if command != "check":
+        args += ["--out", tmp_path / "out"]
+    code, _, err = _run(capsys, *args)
+    assert code == EXIT_INPUT
+    line = _one_line_error(err, command)
+    assert "6 task coordinates per sample" in line and "[x, y, c]" in line, line
+
+
+@pytest.mark.parametrize("value", ["nan", "-5", "0.5"])
+def test_max_condition_is_validated(tmp_path, capsys, value):
+    code, _, err = _run(capsys, "solve", os.path.join(ROOT, "examples", "models", "planar_3rrr.yaml"),
+                        os.path.join(ROOT, "examples", "trajectories", "planar_3rrr_circle.yaml"),
+                        "--out", tmp_path / "out", "--max-condition", value)
+    assert code == EXIT_INPUT
+    assert "--max-condition" in _one_line_error(err, "solve")
