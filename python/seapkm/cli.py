@@ -264,7 +264,7 @@ def cmd_report(args) -> int:
 def cmd_demo(args) -> int:
     from seapkm.demo import run_demo
 
-    return run_demo(args.out)
+    return run_demo(args.out, example=args.example)
 
 
 def cmd_simulate(args) -> int:
@@ -390,6 +390,9 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Solve the shipped torso example, write results, plots and report.html.",
                        epilog="example: seapkm demo --out out/demo")
     d.add_argument("--out", default=os.path.join("out", "demo"), metavar="DIR")
+    d.add_argument("--example", default="torso", choices=["torso", "planar-3rrr", "five-bar", "delta", "planar-4rrr"],
+                   help="which example: the torso hexapod (default), the planar 3-RRR on a figure-eight, the "
+                        "five-bar, the Delta pick-and-place, the redundant planar 4-RRR")
     d.set_defaults(func=cmd_demo)
 
     from seapkm.controllers import CONTROLLERS

@@ -1,8 +1,9 @@
-"""`seapkm demo`: the Recupera-Reha torso example end to end.
+"""`seapkm demo`: an example end to end, by default the Recupera-Reha torso.
 
-Solves examples/models/recupera_torso.yaml along examples/trajectories/torso_rehab.yaml and writes
-results.csv, model.yaml, the PNG plots and report.html into the output folder, then prints the
-summary table and the folder. The example files are found in the current folder or any parent of
+Solves the example's model along its trajectory (the torso: examples/models/recupera_torso.yaml
+along examples/trajectories/torso_rehab.yaml; `--example NAME` picks another of EXAMPLES) and
+writes results.csv, model.yaml, the PNG plots and report.html into the output folder, with a
+closed-loop comparison of controllers, then prints the summary table and the folder. The example files are found in the current folder or any parent of
 it, or in a parent of this package (the repository's .venv), or under $SEAPKM_EXAMPLES.
 """
 
@@ -16,6 +17,16 @@ __all__ = ["run_demo", "find_examples"]
 
 MODEL = os.path.join("models", "recupera_torso.yaml")
 TRAJECTORY = os.path.join("trajectories", "torso_rehab.yaml")
+
+# name -> (model, trajectory) under examples/
+EXAMPLES = {
+    "torso": (MODEL, TRAJECTORY),
+    "planar-3rrr": (os.path.join("models", "planar_3rrr.yaml"), os.path.join("trajectories", "planar_3rrr_figure8.yaml")),
+    "five-bar": (os.path.join("models", "five_bar.yaml"), os.path.join("trajectories", "five_bar_circle.yaml")),
+    "delta": (os.path.join("models", "delta_3ruu.yaml"), os.path.join("trajectories", "delta_pick.yaml")),
+    "planar-4rrr": (os.path.join("models", "planar_4rrr_redundant.yaml"),
+                    os.path.join("trajectories", "planar_4rrr_circle.yaml")),
+}
 
 
 def _parents(path):
@@ -78,7 +89,7 @@ def controller_comparison(model, traj, png_path: str):
     return tracking_card(runs, "Controllers: tracking error", caption, task=model.task)
 
 
-def run_demo(out_dir: str, compare_controllers: bool = True) -> int:
+def run_demo(out_dir: str, compare_controllers: bool = True, example: str = "torso") -> int:
     from seapkm.cli import EXIT_INPUT, EXIT_OK, EXIT_OUTPUT, UserError, _prepare_out_dir, print_summary
     from seapkm.cli import solve_with_progress
     from seapkm.pkm import load_model
@@ -90,8 +101,10 @@ def run_demo(out_dir: str, compare_controllers: bool = True) -> int:
     if examples is None:
         raise UserError("cannot find examples/models/recupera_torso.yaml: run 'seapkm demo' inside the seapkm "
                         "repository (or set SEAPKM_EXAMPLES to its examples/ folder)", EXIT_INPUT)
-    model_path = os.path.join(examples, MODEL)
-    traj_path = os.path.join(examples, TRAJECTORY)
+    if example not in EXAMPLES:
+        raise UserError(f"--example: unknown example {example!r} (choose from {', '.join(EXAMPLES)})", EXIT_INPUT)
+    model_path = os.path.join(examples, EXAMPLES[example][0])
+    traj_path = os.path.join(examples, EXAMPLES[example][1])
     model = load_model(model_path)
     traj = load_trajectory(traj_path)
     print(f"model      {os.path.relpath(model_path)}")

@@ -443,3 +443,19 @@ def test_max_condition_is_validated(tmp_path, capsys, value):
                         "--out", tmp_path / "out", "--max-condition", value)
     assert code == EXIT_INPUT
     assert "--max-condition" in _one_line_error(err, "solve")
+
+
+def test_demo_runs_the_planar_example(tmp_path, capsys):
+    """seapkm demo --example planar-3rrr: the figure-eight solved, the controllers compared, the
+    report written (the report's browser checks run on the torso demo and every example model)."""
+    code, out, _ = _run(capsys, "demo", "--example", "planar-3rrr", "--out", tmp_path / "demo")
+    assert code == 0, out
+    header = open(tmp_path / "demo" / "results.csv", encoding="utf-8").readline().strip().split(",")
+    assert header[:4] == ["t", "x", "y", "c"] and "tau_3" in header and "tau_4" not in header
+    assert (tmp_path / "demo" / "report.html").stat().st_size > 10_000
+    assert "flatness" in out and "planar_3rrr_figure8.yaml" in out
+
+
+def test_demo_rejects_an_unknown_example(capsys):
+    with pytest.raises(SystemExit):
+        _run(capsys, "demo", "--example", "hexapod9000")
