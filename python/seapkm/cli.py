@@ -417,8 +417,8 @@ def build_parser() -> argparse.ArgumentParser:
     sm.add_argument("--integrator", choices=["rk4", "adaptive"], default="rk4",
                     help="rk4 (default): the C++ fixed-step RK4 at a 1 kHz control rate, controllers in C++; "
                          "adaptive: scipy's DOP853 with --rtol/--atol, the reference")
-    sm.add_argument("--rtol", type=float, default=1e-8, help="adaptive integrator's relative tolerance (default 1e-8)")
-    sm.add_argument("--atol", type=float, default=1e-10, help="adaptive integrator's absolute tolerance (default 1e-10)")
+    sm.add_argument("--rtol", type=float, default=1e-8, help="adaptive: relative tolerance (default 1e-8)")
+    sm.add_argument("--atol", type=float, default=1e-10, help="adaptive: absolute tolerance (default 1e-10)")
     sm.add_argument("--rate", type=float, help="output samples per second (default: the trajectory's)")
     sm.add_argument("--pole", type=float, default=30.0, help="flatness: closed-loop poles at -POLE rad/s (default 30)")
     sm.add_argument("--no-integral", action="store_true", help="flatness: without integral action")
