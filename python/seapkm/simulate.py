@@ -295,8 +295,9 @@ def simulate(model: Pkm, trajectory: Trajectory, controller="sea-feedforward", *
     integrator: "rk4" (default) the C++ fixed-step RK4, one step per control period 1/control_rate
     (Hz) split into `substeps` RK4 steps, the controller evaluated in C++ (a custom Controller
     through a Python callback) at every RK4 stage, or with hold=True once per control period and
-    held (zero-order hold; integral states advanced by forward Euler); the output rate must divide
-    control_rate * substeps; tracking loss is checked per control period. rtol, atol, method and
+    held (zero-order hold; integral states advanced by forward Euler); an output rate given must
+    divide control_rate (the default is the trajectory's rate, or the nearest rate that divides
+    control_rate); tracking loss is checked per control period. rtol, atol, method and
     max_step apply to "adaptive" only: scipy's solve_ivp with the controller evaluated at every
     right-hand side (the reference).
     """
@@ -323,7 +324,14 @@ def simulate(model: Pkm, trajectory: Trajectory, controller="sea-feedforward", *
     T = trajectory.duration - t0 if duration is None else float(duration)
     if T <= 0:
         raise ValueError(f"duration: expected a positive simulated time, got {T}")
-    rate = trajectory.rate if rate is None else float(rate)
+    if rate is None:
+        rate = float(trajectory.rate)
+        if integrator == "rk4" and np.isfinite(control_rate) and control_rate > 0:
+            # the RK4 route outputs at control ticks: the trajectory's rate if it divides the control
+            # rate, else the nearest rate that does (e.g. 1000 / 9 Hz for a 120 Hz file at 1 kHz)
+            rate = float(control_rate) / max(1, round(float(control_rate) / rate))
+    else:
+        rate = float(rate)
     n = int(np.floor(T * rate + 1e-9)) + 1
     t_eval = t0 + np.arange(n) / rate
     t_eval = t_eval[t_eval <= t0 + T + 1e-12]

@@ -131,6 +131,11 @@ def test_held_controller_and_options():
     assert held.info["hold"] and sub.info["substeps"] == 4
     with pytest.raises(ValueError, match="must divide"):
         simulate(model, traj, "flatness", offset=off, duration=0.1, rate=300)
+    # a trajectory rate that does not divide 1 kHz: the nearest rate that does (120 Hz -> 125 Hz)
+    odd = load_trajectory(PLANAR[1])
+    odd.rate = 120.0
+    s = simulate(model, odd, "flatness", duration=0.1)
+    assert len(s.t) == 13 and np.allclose(np.diff(s.t), 0.008)
     with pytest.raises(ValueError, match="integrator"):
         simulate(model, traj, "flatness", duration=0.1, integrator="euler")
     with pytest.raises(ValueError, match="control_rate"):
