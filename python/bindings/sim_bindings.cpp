@@ -224,6 +224,16 @@ void bind_sim(nb::module_& m) {
           else
             message = (res.failed_in_controller ? "controller: " : "plant: ") +
                       failure_text(res.failed_in_controller ? s.model : s.plant, s.sim->failure_data());
+          if (!res.failed_in_controller) {
+            // the task coordinates of the failing stage
+            std::string xs = " at task coordinates [";
+            char buf[32];
+            for (int j = 0; j < s.plant.task_dof; ++j) {
+              std::snprintf(buf, sizeof buf, "%s%.9g", j ? ", " : "", s.sim->plant_terms().X(j, 0));
+              xs += buf;
+            }
+            message += xs + "]";
+          }
         }
         out["message"] = message;
         out["failed_time"] = res.failed_time;

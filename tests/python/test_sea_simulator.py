@@ -169,3 +169,13 @@ def test_cli_integrator(tmp_path):
         assert rc == 0
         out[integ] = np.genfromtxt(d / "tracking.csv", delimiter=",", names=True)
     assert np.abs(out["rk4"]["x"] - out["adaptive"]["x"]).max() < 1e-8
+
+
+def test_failure_names_time_and_pose():
+    """The passive 3-RRR falls out of its workspace: the RK4 route raises SimulationError naming
+    the time, the limb and the task coordinates, as the adaptive route does."""
+    from seapkm.simulate import SimulationError
+
+    model, traj = load_model(PLANAR[0]), load_trajectory(PLANAR[1])
+    with pytest.raises(SimulationError, match=r"workspace at t = .* s: plant: limb .* at task coordinates \["):
+        simulate(model, traj, "zero", duration=1.0, stop_error=None)
