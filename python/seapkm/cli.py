@@ -67,12 +67,19 @@ def _options(args):
 
 
 def _prepare_out_dir(path: str) -> str:
+    from seapkm.io_utils import MANIFEST, clean_stale_temporaries
+
     try:
         os.makedirs(path, exist_ok=True)
     except OSError as e:
         raise UserError(f"--out {path}: cannot create the results folder ({e.strerror})", EXIT_OUTPUT) from None
     if not os.access(path, os.W_OK):
         raise UserError(f"--out {path}: the results folder is not writable", EXIT_OUTPUT)
+    clean_stale_temporaries(path)
+    try:  # the old set is no longer one once its files start being replaced
+        os.unlink(os.path.join(path, MANIFEST))
+    except OSError:
+        pass
     return path
 
 
@@ -122,6 +129,8 @@ def _rows_json(rows) -> list:
 
 
 def cmd_solve(args) -> int:
+    from seapkm.io_utils import write_manifest
+
     model, traj = _load(args.model, args.trajectory)
     out = _prepare_out_dir(args.out)
     results = solve_with_progress(model, traj, _options(args), quiet=args.quiet or args.json)
@@ -129,6 +138,7 @@ def cmd_solve(args) -> int:
     try:
         results.to_csv(path)
         model.save(os.path.join(out, "model.yaml"))  # so that `seapkm report DIR` needs nothing else
+        write_manifest(out, ["results.csv", "model.yaml"])  # last: the two files are one set
     except OSError as e:
         raise UserError(f"{path}: cannot write ({e.strerror})", EXIT_OUTPUT) from None
     if args.json:
@@ -268,6 +278,7 @@ def cmd_demo(args) -> int:
 
 
 def cmd_simulate(args) -> int:
+    from seapkm.io_utils import write_manifest
     from seapkm.simulate import SimulationError, scaled_model, simulate
 
     model, traj = _load(args.model, args.trajectory)
@@ -298,6 +309,7 @@ def cmd_simulate(args) -> int:
     try:
         sim.to_csv(path)
         model.save(os.path.join(out, "model.yaml"))  # so that `seapkm report DIR` can draw the simulation
+        write_manifest(out, ["tracking.csv", "model.yaml"])
     except OSError as e:
         raise UserError(f"{path}: cannot write ({e.strerror})", EXIT_OUTPUT) from None
     if args.json:

@@ -10,7 +10,6 @@ it, or in a parent of this package (the repository's .venv), or under $SEAPKM_EX
 from __future__ import annotations
 
 import os
-import shutil
 import time
 
 __all__ = ["run_demo", "find_examples"]
@@ -92,6 +91,7 @@ def controller_comparison(model, traj, png_path: str):
 def run_demo(out_dir: str, compare_controllers: bool = True, example: str = "torso") -> int:
     from seapkm.cli import EXIT_INPUT, EXIT_OK, EXIT_OUTPUT, UserError, _prepare_out_dir, print_summary
     from seapkm.cli import solve_with_progress
+    from seapkm.io_utils import atomic_write_bytes, write_manifest
     from seapkm.pkm import load_model
     from seapkm.report import read_results, write_report
     from seapkm.solve import SolverOptions
@@ -118,9 +118,9 @@ def run_demo(out_dir: str, compare_controllers: bool = True, example: str = "tor
     try:
         results.to_csv(csv_path)
         # the model file as it was solved, so that `seapkm report DIR` finds it
-        tmp = os.path.join(out, ".model.yaml.tmp")
-        shutil.copyfile(model_path, tmp)
-        os.replace(tmp, os.path.join(out, "model.yaml"))
+        with open(model_path, "rb") as f:
+            atomic_write_bytes(os.path.join(out, "model.yaml"), f.read())
+        write_manifest(out, ["results.csv", "model.yaml"])
         cards, extra_paths = [], []
         if compare_controllers:
             print("simulating the SEA-driven platform under four controllers ...", flush=True)

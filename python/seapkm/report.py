@@ -720,6 +720,12 @@ def report_from_folder(folder: str, model_path: str | None = None) -> int:
         model_path = os.path.join(folder, "model.yaml")
         if not os.path.isfile(model_path):
             raise UserError(f"{folder}: no model.yaml in the results folder; pass the model with --model MODEL")
+    if model_path == os.path.join(folder, "model.yaml"):
+        from seapkm.io_utils import check_manifest
+
+        problem = check_manifest(folder, ["tracking.csv" if simulation else "results.csv", "model.yaml"])
+        if problem:
+            raise UserError(f"{folder}: {problem}", EXIT_INPUT)
     model = load_model(model_path)  # ModelError: reported by the CLI as bad input
     try:
         if simulation:

@@ -459,3 +459,31 @@ def test_demo_runs_the_planar_example(tmp_path, capsys):
 def test_demo_rejects_an_unknown_example(capsys):
     with pytest.raises(SystemExit):
         _run(capsys, "demo", "--example", "hexapod9000")
+
+
+def test_report_refuses_results_and_model_of_two_runs(tmp_path, capsys):
+    """solve writes results.csv, model.yaml, then manifest.json with their hashes: a folder whose
+    files no longer match (a kill between two renames, or a hand-copied model) is refused."""
+    out = tmp_path / "out"
+    model = os.path.join(ROOT, "examples", "models", "planar_3rrr.yaml")
+    traj = os.path.join(ROOT, "examples", "trajectories", "planar_3rrr_circle.yaml")
+    assert _run(capsys, "solve", model, traj, "--out", out)[0] == 0
+    assert (out / "manifest.json").is_file()
+    assert _run(capsys, "report", out)[0] == 0
+    (out / "model.yaml").write_text(open(os.path.join(ROOT, "examples", "models", "planar_4rrr_redundant.yaml"),
+                                         encoding="utf-8").read(), encoding="utf-8")
+    code, _, err = _run(capsys, "report", out)
+    assert code == EXIT_INPUT and "mixes outputs of two runs" in _one_line_error(err, "report")
+
+
+def test_stale_temporaries_are_cleaned(tmp_path, capsys):
+    out = tmp_path / "out"
+    out.mkdir()
+    stale = out / ".tmp-abc123"
+    stale.write_text("half a file")
+    os.utime(stale, (1e9, 1e9))
+    model = os.path.join(ROOT, "examples", "models", "five_bar.yaml")
+    traj = os.path.join(ROOT, "examples", "trajectories", "five_bar_circle.yaml")
+    assert _run(capsys, "solve", model, traj, "--out", out)[0] == 0
+    assert not stale.exists()
+    assert sorted(p.name for p in out.iterdir()) == ["manifest.json", "model.yaml", "results.csv"]
