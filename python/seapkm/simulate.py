@@ -328,7 +328,7 @@ def simulate(model: Pkm, trajectory: Trajectory, controller="sea-feedforward", *
         rate = float(trajectory.rate)
         if integrator == "rk4" and np.isfinite(control_rate) and control_rate > 0:
             # the RK4 route outputs at control ticks: the trajectory's rate if it divides the control
-            # rate, else the nearest rate that does (e.g. 1000 / 9 Hz for a 120 Hz file at 1 kHz)
+            # rate, else the nearest rate that does (e.g. 125 Hz for a 120 Hz file at 1 kHz)
             rate = float(control_rate) / max(1, round(float(control_rate) / rate))
     else:
         rate = float(rate)
