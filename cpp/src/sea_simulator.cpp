@@ -238,7 +238,8 @@ PkmStatus SeaSimulator::evaluate(double t, const SimVector& y, SimVector& dy, bo
 PkmStatus SeaSimulator::rk4(double t, double h, SimVector& y, bool call_controller) noexcept {
   PkmStatus s = evaluate(t, y, k1_, call_controller);
   if (s != PkmStatus::ok) return s;
-  if (call_controller) tau_first_ = tau_;
+  if (call_controller && first_stage_) tau_first_ = tau_;  // the forces at the period's start
+  first_stage_ = false;
   ytmp_ = y + (0.5 * h) * k1_;
   if ((s = evaluate(t + 0.5 * h, ytmp_, k2_, call_controller)) != PkmStatus::ok) return s;
   ytmp_ = y + (0.5 * h) * k2_;
@@ -272,6 +273,7 @@ PkmStatus SeaSimulator::step(double& t, SimVector& y) noexcept {
   // integrate on a copy so that a failure leaves (t, y) at the start of the period
   SimVector& yw = ywork_;
   yw = y;
+  first_stage_ = true;
   for (int i = 0; i < m; ++i) {
     const PkmStatus s = rk4(t + i * h, h, yw, !options_.hold);
     if (s != PkmStatus::ok) {

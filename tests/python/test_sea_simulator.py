@@ -128,6 +128,8 @@ def test_held_controller_and_options():
     e1, e2 = np.abs(held.x - cont.x).max(), np.abs(held2.x - cont.x).max()
     assert 1.6 < e1 / e2 < 2.5 and e1 < 1e-3
     assert np.abs(sub.x - cont.x).max() < 1e-8
+    # the recorded forces are those at the output instants, whatever the substeps
+    assert np.abs(sub.tau - cont.tau).max() < 1e-6 * (1 + np.abs(cont.tau).max())
     assert held.info["hold"] and sub.info["substeps"] == 4
     with pytest.raises(ValueError, match="must divide"):
         simulate(model, traj, "flatness", offset=off, duration=0.1, rate=300)

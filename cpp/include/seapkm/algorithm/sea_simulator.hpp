@@ -220,6 +220,7 @@ class SeaSimulator {
   ActuatorVector qm_, dqm_, u_, tau_, tau_first_;
   ControllerState z_, dz_, dz_hold_;
   SimVector k1_, k2_, k3_, k4_, ytmp_, ywork_, ystart_;
+  bool first_stage_ = false;
 };
 
 }  // namespace seapkm
