@@ -22,7 +22,7 @@ loop: with a model error it loses track within a second):
                over it (hold=True); the plant still RK4 (its agreement with the continuous-time law
                of the adaptive route is first order in the period, not an integration error)
 
-main(argv) returns {"model", "trajectory", "control_rate", "horizon_rk4", "horizon_python",
+main(argv=None, quick=None) returns {"model", "trajectory", "control_rate", "horizon_rk4", "horizon_python",
 "controllers": {name: {...}}, "target": {...}} and prints a table.
 """
 
@@ -93,11 +93,15 @@ def measure(controller: str, horizon_rk4: float, horizon_python: float, rounds: 
     }
 
 
-def main(argv=None) -> dict:
+def main(argv=None, quick: bool | None = None) -> dict:
+    """The figures as a dict. argv: command-line arguments (None: none, so that a caller's own
+    sys.argv is not read); quick overrides --quick."""
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--quick", action="store_true", help="shorter horizons (1 s C++, 0.2 s Python)")
     p.add_argument("--out", help="write the JSON here")
-    args = p.parse_args(argv)
+    args = p.parse_args([] if argv is None else list(argv))
+    if quick is not None:
+        args.quick = bool(quick)
     h_rk4, h_py = (1.0, 0.2) if args.quick else (2.0, 0.5)
     result = {"model": os.path.relpath(MODEL, ROOT), "trajectory": os.path.relpath(TRAJ, ROOT),
               "case": "flatness: masses x1.05, offset " + " ".join(f"{v:g}" for v in OFFSET)
