@@ -75,6 +75,9 @@ if(SEAPKM_BUILD_PYTHON)
     python/bindings/sim_bindings.cpp)
   target_link_libraries(_core PRIVATE seapkm)
   install(TARGETS _core LIBRARY DESTINATION seapkm)
+  # the examples ship with the package (seapkm demo, seapkm examples copy DIR) from any folder
+  install(DIRECTORY examples/models examples/trajectories examples/urdf DESTINATION seapkm/examples
+          FILES_MATCHING PATTERN "*.yaml" PATTERN "*.csv" PATTERN "*.urdf")
 endif()
 
 if(SEAPKM_BUILD_TESTS)

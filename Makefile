@@ -11,14 +11,23 @@ JOBS   ?= 2
 
 all: install
 
-$(VENV)/.deps: requirements-dev.txt
+# build and runtime packages (requirements.txt): all that `make demo` needs
+$(VENV)/.base: requirements.txt
+	@echo "== setting up $(VENV): build and runtime packages (requirements.txt; first time about a minute)"
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -r requirements.txt
+	touch $@
+
+# plus the test and benchmark references (requirements-dev.txt: Pinocchio, MuJoCo, Playwright, ...)
+$(VENV)/.deps: $(VENV)/.base requirements-dev.txt
+	@echo "== installing the test references into $(VENV) (requirements-dev.txt; first time a few minutes)"
 	$(PY) -m pip install -q -r requirements-dev.txt
 	touch $@
 
 # the Python package (C++ core built by scikit-build-core, incremental in build/)
-install: $(VENV)/.deps
+install: $(VENV)/.base
+	@echo "== building and installing seapkm into $(VENV) (C++ core, Release; first time about a minute)"
 	$(PY) -m pip install -q --no-build-isolation .
 
 # the C++ library and its GoogleTest suite
@@ -31,7 +40,7 @@ test-cpp: cpp
 	cd $(CPP_BUILD) && ctest --output-on-failure -j$(JOBS)
 
 # the report test opens report.html in Debian's chromium (installed here when missing)
-test-python: install
+test-python: install $(VENV)/.deps
 	sh tests/browser/install_browser.sh
 	$(PY) -m pytest -q
 
@@ -49,7 +58,7 @@ test-sanitize: $(VENV)/.deps
 demo: install
 	$(VENV)/bin/seapkm demo
 
-bench: install
+bench: install $(VENV)/.deps
 	$(PY) benchmarks/run.py
 
 clean:

@@ -45,3 +45,7 @@ __all__ += [
 from seapkm.urdf import model_from_urdf, model_to_urdf  # noqa: E402  (needs yourdfpy only when called: [urdf] extra)
 
 __all__ += ["model_from_urdf", "model_to_urdf"]
+
+from seapkm.design_run import design  # noqa: E402  (Dask and pyarrow only when called: [design] extra)
+
+__all__ += ["design"]

@@ -271,6 +271,28 @@ def cmd_report(args) -> int:
     return report_from_folder(args.folder, args.model)
 
 
+def cmd_examples(args) -> int:
+    from seapkm.demo import copy_examples, find_examples, list_examples
+
+    folder = find_examples()
+    if folder is None:
+        raise UserError("cannot find the examples (they ship with the package; SEAPKM_EXAMPLES names another "
+                        "folder)", EXIT_INPUT)
+    if args.action == "list":
+        print(f"examples in {folder} (seapkm examples copy DIR writes them out for editing):")
+        for rel in list_examples(folder):
+            print(f"  {rel}")
+        return EXIT_OK
+    try:
+        written = copy_examples(folder, args.dir)
+    except FileExistsError as e:
+        raise UserError(f"{e}: exists already (copy into an empty folder)", EXIT_OUTPUT) from None
+    except OSError as e:
+        raise UserError(f"{args.dir}: cannot write the examples ({e.strerror})", EXIT_OUTPUT) from None
+    print(f"copied {len(written)} example files into {args.dir}")
+    return EXIT_OK
+
+
 def cmd_demo(args) -> int:
     from seapkm.demo import run_demo
 
@@ -406,6 +428,14 @@ def build_parser() -> argparse.ArgumentParser:
                    help="which example: the torso hexapod (default), the planar 3-RRR on a figure-eight, the "
                         "five-bar, the Delta pick-and-place, the redundant planar 4-RRR")
     d.set_defaults(func=cmd_demo)
+
+    e = sub.add_parser("examples", help="list the shipped example models and trajectories, or copy them out",
+                       description="The example models, trajectories and URDF files installed with the package.",
+                       epilog="examples: seapkm examples; seapkm examples copy my_examples")
+    e.add_argument("action", nargs="?", choices=["list", "copy"], default="list")
+    e.add_argument("dir", nargs="?", default="seapkm_examples", metavar="DIR",
+                   help="with copy: the folder to write into (default seapkm_examples)")
+    e.set_defaults(func=cmd_examples)
 
     from seapkm.controllers import CONTROLLERS
 

@@ -10,6 +10,7 @@ it, or in a parent of this package (the repository's .venv), or under $SEAPKM_EX
 from __future__ import annotations
 
 import os
+import shutil
 import time
 
 __all__ = ["run_demo", "find_examples"]
@@ -38,6 +39,36 @@ def _parents(path):
         path = parent
 
 
+def packaged_examples() -> str:
+    """The examples folder installed with the package."""
+    return os.path.join(os.path.dirname(os.path.abspath(__file__)), "examples")
+
+
+def list_examples(folder: str) -> list[str]:
+    """Relative paths of the example files (models, trajectories, URDF) under folder."""
+    out = []
+    for sub in ("models", "trajectories", "urdf"):
+        d = os.path.join(folder, sub)
+        if os.path.isdir(d):
+            out += [os.path.join(sub, f) for f in sorted(os.listdir(d)) if f.endswith((".yaml", ".csv", ".urdf"))]
+    return out
+
+
+def copy_examples(folder: str, target: str) -> list[str]:
+    """Copy the example files into target (which must not hold them already); returns the paths."""
+    written = []
+    for rel in list_examples(folder):
+        dst = os.path.join(target, rel)
+        if os.path.exists(dst):
+            raise FileExistsError(dst)
+    for rel in list_examples(folder):
+        dst = os.path.join(target, rel)
+        os.makedirs(os.path.dirname(dst), exist_ok=True)
+        shutil.copyfile(os.path.join(folder, rel), dst)
+        written.append(dst)
+    return written
+
+
 def find_examples() -> str | None:
     """The examples/ folder holding the torso model and trajectory, or None."""
     candidates = []
@@ -45,6 +76,8 @@ def find_examples() -> str | None:
         candidates.append(os.environ["SEAPKM_EXAMPLES"])
     candidates += [os.path.join(p, "examples") for p in _parents(os.getcwd())]
     candidates += [os.path.join(p, "examples") for p in _parents(os.path.dirname(__file__))]
+    # last, the copy installed with the package (CMakeLists.txt installs examples/ into it)
+    candidates.append(packaged_examples())
     for c in candidates:
         if os.path.isfile(os.path.join(c, MODEL)) and os.path.isfile(os.path.join(c, TRAJECTORY)):
             return c
@@ -99,8 +132,8 @@ def run_demo(out_dir: str, compare_controllers: bool = True, example: str = "tor
 
     examples = find_examples()
     if examples is None:
-        raise UserError("cannot find examples/models/recupera_torso.yaml: run 'seapkm demo' inside the seapkm "
-                        "repository (or set SEAPKM_EXAMPLES to its examples/ folder)", EXIT_INPUT)
+        raise UserError("cannot find the examples (examples/models/recupera_torso.yaml): they ship with the "
+                        "package; set SEAPKM_EXAMPLES to an examples/ folder to use another", EXIT_INPUT)
     if example not in EXAMPLES:
         raise UserError(f"--example: unknown example {example!r} (choose from {', '.join(EXAMPLES)})", EXIT_INPUT)
     model_path = os.path.join(examples, EXAMPLES[example][0])

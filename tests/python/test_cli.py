@@ -487,3 +487,23 @@ def test_stale_temporaries_are_cleaned(tmp_path, capsys):
     assert _run(capsys, "solve", model, traj, "--out", out)[0] == 0
     assert not stale.exists()
     assert sorted(p.name for p in out.iterdir()) == ["manifest.json", "model.yaml", "results.csv"]
+
+
+def test_installed_package_ships_its_examples(tmp_path):
+    """From an empty folder, the installed command lists and copies the examples it ships with
+    (CMakeLists.txt installs them into the package), and they check out."""
+    exe = os.path.join(os.path.dirname(sys.executable), "seapkm")
+    if not os.path.exists(exe):
+        pytest.skip(f"no seapkm command next to {sys.executable}")
+    env = {k: v for k, v in os.environ.items() if k != "SEAPKM_EXAMPLES"}
+    run = lambda *a: subprocess.run([exe, *a], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120)
+    listing = run("examples")
+    assert listing.returncode == 0 and "models/planar_3rrr.yaml" in listing.stdout, listing.stderr
+    assert "site-packages" in listing.stdout or "examples" in listing.stdout
+    copied = run("examples", "copy", "mine")
+    assert copied.returncode == 0, copied.stderr
+    assert (tmp_path / "mine" / "trajectories" / "torso_mocap.csv").is_file()
+    check = run("check", "mine/models/five_bar.yaml", "mine/trajectories/five_bar_circle.yaml")
+    assert check.returncode == 0 and "trajectory OK" in check.stdout, check.stderr
+    again = run("examples", "copy", "mine")
+    assert again.returncode == 3 and "exists already" in again.stderr
