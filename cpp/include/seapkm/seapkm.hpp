@@ -4,7 +4,7 @@
 // Use in a control loop (docs/performance.md):
 //   const seapkm::PkmModel model = seapkm::read_model_text("model.txt").build();  // once
 //   seapkm::PkmData data(model);                 // once per thread, before the loop
-//   // every tick, with x the task coordinates and 4 derivatives (6 x 5):
+//   // every tick, with x the task coordinates and 4 derivatives (rows 0..task_dof-1 of a 6 x 5):
 //   if (seapkm::solve_task_sample(model, data, x) == seapkm::PkmStatus::ok) use(data.tau);
 // One Model shared (never written by an algorithm), one Data per thread. The per-tick calls are
 // noexcept and do not allocate, lock or do I/O; model construction and the text readers do.
@@ -18,6 +18,7 @@
 #include "seapkm/model/chain_model.hpp"
 #include "seapkm/model/pkm_data.hpp"
 #include "seapkm/model/pkm_model.hpp"
+#include "seapkm/model/pkm_topology.hpp"
 #include "seapkm/algorithm/forward_kinematics.hpp"
 #include "seapkm/algorithm/twist_derivatives.hpp"
 #include "seapkm/algorithm/jacobian_derivatives.hpp"
@@ -25,6 +26,8 @@
 #include "seapkm/algorithm/limb_inverse_kinematics.hpp"
 #include "seapkm/algorithm/platform_motion.hpp"
 #include "seapkm/algorithm/actuator_forces.hpp"
+#include "seapkm/algorithm/task_forward_dynamics.hpp"
+#include "seapkm/algorithm/sea_simulator.hpp"
 #include "seapkm/io/text_format.hpp"
 
 namespace seapkm {
