@@ -113,9 +113,11 @@ def samples(traj):
 def build_cpp(build_dir: str, native: bool = False) -> str:
     cfg = ["cmake", "-S", ROOT, "-B", build_dir, "-DCMAKE_BUILD_TYPE=Release", "-DSEAPKM_BUILD_BENCHMARKS=ON",
            f"-DPython_EXECUTABLE={sys.executable}", f"-DSEAPKM_NATIVE={'ON' if native else 'OFF'}"]
-    subprocess.run(cfg, check=True, stdout=subprocess.DEVNULL)
-    subprocess.run(["cmake", "--build", build_dir, "-j2", "--target", "seapkm_bench"], check=True,
-                   stdout=subprocess.DEVNULL)
+    for cmd in (cfg, ["cmake", "--build", build_dir, "-j2", "--target", "seapkm_bench"]):
+        r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        if r.returncode != 0:  # the compiler's output only when it fails
+            print("\n".join(r.stdout.strip().splitlines()[-30:]), file=sys.stderr)
+            raise subprocess.CalledProcessError(r.returncode, cmd)
     return os.path.join(build_dir, "benchmarks", "seapkm_bench")
 
 
