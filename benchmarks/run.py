@@ -22,8 +22,11 @@ pass by pass); every figure is a median, single thread, over blocks of 64 sample
   pinocchio_cpp_exact_ns               the same with ComputeRNEASecondOrderDerivatives: exact d2u
       (IK to d4q included; _dyn_ns without it)
   seapkm_ik3_ns                        seapkm's IK alone (platform motion, limbs to d3q)
-  python_batch_ns(_per_sample)         seapkm.Solver.solve_task_batch over the 10^4 samples, median
-      of 7 (thread CPU time, so that other processes on a shared machine do not inflate it)
+  python_batch_ns(_per_sample)         seapkm.Solver.solve_task_batch over the 10^4 samples (threads=1
+      where the call has threads=), median of 7 (thread CPU time, so that other processes on a
+      shared machine do not inflate it)
+  python_batch_threads_ns              the same call with its default threads: wall time (median of
+      7); python_batch_threads_cpu_ns: CPU time of all threads
   pinocchio_python_full_ns (= pinocchio_full_ns, the older key)   extra: the lean Pinocchio route
       written in Python (Pinocchio's bindings + numpy), thread CPU time over the whole trajectory
   *_rel_err   max over every sample of the trajectory where the route is defined of
@@ -36,6 +39,7 @@ optional: if it cannot be configured or built, the reason is printed and the res
 from __future__ import annotations
 
 import argparse
+import inspect
 import json
 import os
 import platform
@@ -332,15 +336,29 @@ def bench_model(name, model, traj, exe, work, quick, exe_native=None, exe_pin=No
         entry["speedup_vs_pinocchio_cpp_exact"] = pin["pinocchio_cpp_exact_ns"] / pin["seapkm_full_ns"]
 
     solver = seapkm.Solver(model)
+    # single thread (threads=1 where the batch call can split over threads): CPU time of this
+    # thread, which runs the batch, robust to preemption and comparable to the C++ figures
+    threaded = "threads" in inspect.signature(solver.solve_task_batch).parameters
     times = []
     for _ in range(3 if quick else 7):
         solver.reset()
-        t0 = time.thread_time()  # CPU time of this thread (the batch runs in it): robust to preemption
-        out = solver.solve_task_batch(x)
+        t0 = time.thread_time()
+        out = solver.solve_task_batch(x, **({"threads": 1} if threaded else {}))
         times.append(time.thread_time() - t0)
     entry["python_batch_ns_per_sample"] = statistics.median(times) / len(t) * 1e9
     entry["python_batch_ns"] = entry["python_batch_ns_per_sample"]
     entry["python_batch_overhead"] = entry["python_batch_ns_per_sample"] / entry["seapkm_full_ns"] - 1.0
+    if threaded:
+        # the default (all cores): wall time, and the CPU time of all threads of the process
+        wall, cpu = [], []
+        for _ in range(3 if quick else 7):
+            solver.reset()
+            w0, c0 = time.perf_counter(), time.process_time()
+            solver.solve_task_batch(x)
+            wall.append(time.perf_counter() - w0)
+            cpu.append(time.process_time() - c0)
+        entry["python_batch_threads_ns"] = statistics.median(wall) / len(t) * 1e9
+        entry["python_batch_threads_cpu_ns"] = statistics.median(cpu) / len(t) * 1e9
 
     if not hexapod:
         # the Pinocchio routes are written for the hexapod's A u = b
@@ -377,6 +395,7 @@ def print_table(results):
     f2, e1 = "{:.2f}", "{:.1e}"
     _table(results, [("model", "model", "{}"), ("seapkm_u_ns", "u", f2), ("seapkm_full_ns", "full", f2),
                      ("seapkm_full_native_ns", "full native", f2), ("python_batch_ns_per_sample", "py batch", f2),
+                     ("python_batch_threads_ns", "py threads", f2),
                      ("finite_difference_full_ns", "FD central", f2), ("fd_causal_ns", "FD causal", f2),
                      ("fd_local3_ns", "FD local3", f2), ("fd_local5_ns", "FD local5", f2),
                      ("pinocchio_cpp_full_ns", "pin C++", f2), ("pinocchio_cpp_exact_ns", "pin C++ exact", f2),
