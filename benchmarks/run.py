@@ -364,6 +364,11 @@ def bench_model(name, model, traj, exe, work, quick, exe_native=None, exe_pin=No
         # the Pinocchio routes are written for the hexapod's A u = b
         return entry
     # extra: the lean route from Python (bindings + numpy), whole trajectory
+    try:
+        import pinocchio  # noqa: F401
+    except ImportError as e:
+        print(f"Pinocchio Python route skipped: {e}", file=sys.stderr)
+        return entry
     pin_ns, e_u, e_du, e_d2u = pinocchio_python_full(model, out, t)
     entry["pinocchio_python_full_ns"] = entry["pinocchio_full_ns"] = pin_ns
     entry["pinocchio_python_u_rel_err"] = e_u
