@@ -129,7 +129,7 @@ def _rows_json(rows) -> list:
 
 
 def cmd_solve(args) -> int:
-    from seapkm.io_utils import write_manifest
+    from seapkm.io_utils import write_actuator_table, write_manifest
 
     model, traj = _load(args.model, args.trajectory)
     out = _prepare_out_dir(args.out)
@@ -138,7 +138,8 @@ def cmd_solve(args) -> int:
     try:
         results.to_csv(path)
         model.save(os.path.join(out, "model.yaml"))  # so that `seapkm report DIR` needs nothing else
-        write_manifest(out, ["results.csv", "model.yaml"])  # last: the two files are one set
+        write_actuator_table(model, os.path.join(out, "actuators.csv"))
+        write_manifest(out, ["results.csv", "model.yaml", "actuators.csv"])  # last: the files are one set
     except OSError as e:
         raise UserError(f"{path}: cannot write ({e.strerror})", EXIT_OUTPUT) from None
     if args.json:

@@ -104,3 +104,14 @@ def check_manifest(folder: str, names: list[str]) -> str | None:
             return (f"{name} is not the file {MANIFEST} was written with: the folder mixes outputs of two runs "
                     f"(an interrupted or concurrent write?); solve again")
     return None
+
+
+def write_actuator_table(model, path: str) -> None:
+    """actuators.csv beside results.csv: which limb and joint actuator i (the suffix of u_i, tau_i
+    ...) is, its joint type and units."""
+    lines = ["actuator,name,limb,joint,type,coordinate_unit,force_unit"]
+    for i, ((l, k), name) in enumerate(zip(model.actuators, model.actuator_names)):
+        kind = model.joint_types[l][k]
+        units = ("m", "N") if kind == "prismatic" else ("rad", "N m")
+        lines.append(f"{i + 1},{name},{model.limb_names[l]},{k},{kind},{units[0]},{units[1]}")
+    atomic_write_text(path, "\n".join(lines) + "\n")

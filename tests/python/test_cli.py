@@ -486,7 +486,7 @@ def test_stale_temporaries_are_cleaned(tmp_path, capsys):
     traj = os.path.join(ROOT, "examples", "trajectories", "five_bar_circle.yaml")
     assert _run(capsys, "solve", model, traj, "--out", out)[0] == 0
     assert not stale.exists()
-    assert sorted(p.name for p in out.iterdir()) == ["manifest.json", "model.yaml", "results.csv"]
+    assert sorted(p.name for p in out.iterdir()) == ["actuators.csv", "manifest.json", "model.yaml", "results.csv"]
 
 
 def test_installed_package_ships_its_examples(tmp_path):
