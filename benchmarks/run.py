@@ -449,6 +449,19 @@ def main(argv=None) -> int:
         f.write("\n")
     print_table(results)
     print(f"wrote {args.out}")
+    # the design-study engine (docs/design.md) and the C++ SEA simulator (docs/simulation.md):
+    # their own figures, written beside results.json
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    import bench_design
+    import bench_simulator
+
+    extra = {"design": bench_design.main(["--quick"] if args.quick else []),
+             "simulator": bench_simulator.main(quick=args.quick)}
+    path = os.path.join(os.path.dirname(os.path.abspath(args.out)), "results_design_simulator.json")
+    with open(path, "w", encoding="utf-8") as f:
+        json.dump(extra, f, indent=2, default=float)
+        f.write("\n")
+    print(f"wrote {path}")
     return 0
 
 
