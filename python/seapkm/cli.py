@@ -131,12 +131,23 @@ def _rows_json(rows) -> list:
 def cmd_solve(args) -> int:
     from seapkm.io_utils import write_actuator_table, write_manifest
 
+    from seapkm.solve import solve_to_csv
+
     model, traj = _load(args.model, args.trajectory)
     out = _prepare_out_dir(args.out)
-    results = solve_with_progress(model, traj, _options(args), quiet=args.quiet or args.json)
     path = os.path.join(out, "results.csv")
+    show = not (args.quiet or args.json) and sys.stderr.isatty()
+
+    def progress(done, total):
+        if show and total > 2000:
+            sys.stderr.write(f"\rsolving [{'#' * int(30 * done / total):<30}] {done}/{total} samples")
+            if done == total:
+                sys.stderr.write("\n")
+            sys.stderr.flush()
+
     try:
-        results.to_csv(path)
+        # streamed: one chunk in memory at a time, results.csv complete or absent
+        results = solve_to_csv(model, traj, path, _options(args), progress=progress)
         model.save(os.path.join(out, "model.yaml"))  # so that `seapkm report DIR` needs nothing else
         write_actuator_table(model, os.path.join(out, "actuators.csv"))
         write_manifest(out, ["results.csv", "model.yaml", "actuators.csv"])  # last: the files are one set
@@ -144,11 +155,11 @@ def cmd_solve(args) -> int:
         raise UserError(f"{path}: cannot write ({e.strerror})", EXIT_OUTPUT) from None
     if args.json:
         _print_json({"command": "solve", "results": path, "model": os.path.join(out, "model.yaml"),
-                     "samples": len(results.t), "seconds_per_sample": results.seconds_per_sample,
+                     "samples": results.n_samples, "seconds_per_sample": results.seconds_per_sample,
                      "task": list(model.task), "summary": _rows_json(summary_rows(results)),
                      "actuators": _actuators_json(model, results)})
     elif not args.quiet:
-        print(f"wrote {path}: {len(results.t)} samples, {results.seconds_per_sample * 1e6:.1f} us per sample")
+        print(f"wrote {path}: {results.n_samples} samples, {results.seconds_per_sample * 1e6:.1f} us per sample")
         print_summary(results)
     return EXIT_OK
 

@@ -18,7 +18,7 @@ from seapkm.io_utils import atomic_write_text
 from seapkm.pkm import Pkm
 from seapkm.trajectory import Trajectory
 
-__all__ = ["Solver", "Results", "SolveError", "solve", "SolverOptions"]
+__all__ = ["Solver", "Results", "ResultsSummary", "SolveError", "solve", "solve_to_csv", "SolverOptions"]
 
 
 class SolveError(ValueError):
@@ -253,3 +253,88 @@ def solve(model: Pkm, trajectory: Trajectory, options=None, times=None, threads:
     elapsed = time.perf_counter() - start
     arrays = {k: v for k, v in out.items() if k not in ("failed_index", "message")}
     return Results(model, t, x, arrays, elapsed / max(len(t), 1))
+
+
+class ResultsSummary:
+    """What a streamed solve (solve_to_csv) keeps instead of the samples: for every per-sample array
+    of Results (theta .. tau, deflection (n_a,), limb_condition (L,), actuation_condition) the
+    row-wise minimum and maximum of each chunk, stacked, so min, max and max |.| over the whole run
+    are exact; t is the sample times' (first, last) only and n_samples their count."""
+
+    def __init__(self, model: Pkm, n_samples: int, t_range, extrema: dict, seconds_per_sample: float):
+        self.model = model
+        self.n_samples = n_samples
+        self.t = np.asarray(t_range, float)
+        for key, value in extrema.items():
+            setattr(self, key, value)
+        self.seconds_per_sample = seconds_per_sample
+
+
+_SUMMARY_KEYS = ACTUATOR_FIELDS + ("limb_condition", "actuation_condition")
+
+
+def solve_to_csv(model: Pkm, trajectory: Trajectory, path: str, options=None, chunk: int = 20_000,
+                 threads: int | None = None, progress=None) -> ResultsSummary:
+    """Solve chunk by chunk and stream results.csv (columns as Results.columns) to a temporary file
+    renamed to path at the end: memory stays at one chunk however long the trajectory (up to
+    Trajectory.MAX_STREAMED_SAMPLES), and the file is complete or absent. progress(done, total) is
+    called after each chunk. Raises SolveError naming the first failing sample (nothing written)."""
+    import tempfile
+
+    try:
+        trajectory.check_model(model.task)
+        n = trajectory.sample_count(trajectory.MAX_STREAMED_SAMPLES)
+    except ValueError as e:
+        raise SolveError(str(e)) from None
+    solver = Solver(model, options)
+    directory = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(prefix=".tmp-", dir=directory)
+    extrema = {k: [] for k in _SUMMARY_KEYS}
+    solve_seconds = 0.0
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            header_written = False
+            for lo in range(0, n, chunk):
+                hi = min(lo + chunk, n)
+                t = np.arange(lo, hi) / trajectory.rate
+                x = trajectory.derivatives(t)
+                if not np.all(np.isfinite(x)):
+                    i = lo + int(np.argwhere(~np.isfinite(x))[0][0])
+                    raise SolveError(f"sample {i} (t = {i / trajectory.rate:.6g} s): non-finite task coordinates",
+                                     index=i, time=i / trajectory.rate)
+                start = time.perf_counter()
+                try:
+                    out = solver.solve_task_batch(x, t, threads=threads)
+                except SolveError as e:  # name the sample of the whole run, not of the chunk
+                    import re
+
+                    i = lo + (e.index or 0)
+                    raise SolveError(re.sub(r"^sample \d+", f"sample {i}", str(e)), index=i, time=e.time) from None
+                solve_seconds += time.perf_counter() - start
+                arrays = {k: v for k, v in out.items() if k not in ("failed_index", "message")}
+                part = Results(model, t, x, arrays, 0.0)
+                cols = part.columns()
+                if not header_written:
+                    f.write(",".join(cols.keys()) + "\n")
+                    header_written = True
+                np.savetxt(f, np.column_stack(list(cols.values())), delimiter=",", fmt="%.17g")
+                for k in _SUMMARY_KEYS:
+                    a = np.asarray(arrays[k]).reshape(hi - lo, -1)
+                    extrema[k] += [a.min(axis=0), a.max(axis=0)]
+                if progress is not None:
+                    progress(hi, n)
+            f.flush()
+            os.fsync(f.fileno())
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+    stacked = {k: np.array(v) for k, v in extrema.items()}
+    stacked["actuation_condition"] = stacked["actuation_condition"].reshape(-1)
+    return ResultsSummary(model, n, [0.0, (n - 1) / trajectory.rate], stacked, solve_seconds / max(n, 1))

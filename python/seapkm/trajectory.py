@@ -65,12 +65,17 @@ class Trajectory:
     # trajectory must be split (or this raised knowingly: seapkm.Trajectory.MAX_SAMPLES = ...)
     MAX_SAMPLES = 2_000_000
 
-    def sample_count(self) -> int:
-        """Number of output samples, or a ValueError when duration x rate is beyond MAX_SAMPLES."""
+    # a streamed solve (seapkm solve, seapkm.solve_to_csv) holds one chunk at a time
+    MAX_STREAMED_SAMPLES = 100_000_000
+
+    def sample_count(self, limit: int | None = None) -> int:
+        """Number of output samples, or a ValueError when duration x rate is beyond the limit
+        (default MAX_SAMPLES, the in-memory cap)."""
+        limit = self.MAX_SAMPLES if limit is None else limit
         n = self.duration * self.rate
-        if not math.isfinite(n) or n + 1 > self.MAX_SAMPLES:
+        if not math.isfinite(n) or n + 1 > limit:
             fail("duration", f"{self.duration:g} s at {self.rate:g} samples/s is {n:.3g} samples, more than "
-                 f"{self.MAX_SAMPLES} per solve: split the trajectory or lower the rate")
+                 f"{limit} per solve: split the trajectory or lower the rate")
         return int(math.floor(n + 1e-9)) + 1
 
     def times(self) -> np.ndarray:
@@ -193,7 +198,7 @@ _KEYS = {
 
 
 def _checked(traj: Trajectory) -> Trajectory:
-    traj.sample_count()
+    traj.sample_count(Trajectory.MAX_STREAMED_SAMPLES)
     return traj
 
 
