@@ -19,7 +19,8 @@ from seapkm.chain import body_spec, joint_spec
 __all__ = ["Pkm", "load_model", "model_from_dict", "rpy_matrix", "ModelError"]
 
 _TOP_KEYS = {"seapkm", "name", "gravity", "platform", "limbs", "actuators", "description", "notes"}
-_PLATFORM_KEYS = {"position", "rpy", "mass", "com", "inertia", "task"}
+_PLATFORM_KEYS = {"position", "rpy", "rpy_urdf", "quaternion", "matrix", "mass", "com", "inertia", "task"}
+_ORIENTATION_KEYS = ("rpy", "rpy_urdf", "quaternion", "matrix")
 _LIMB_KEYS = {"name", "joints", "bodies", "attach"}
 _ACTUATOR_KEYS = {"stiffness", "motor_inertia", "motor_damping", "redundancy", "weights"}
 
@@ -36,6 +37,41 @@ def rpy_matrix(rpy) -> np.ndarray:
     Ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
     Rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
     return Rx @ Ry @ Rz
+
+
+def platform_orientation(p: dict) -> np.ndarray:
+    """R_home from at most one of: rpy (Rx(r) Ry(p) Rz(y), this format's order), rpy_urdf (URDF/ROS
+    order: Rz(yaw) Ry(pitch) Rx(roll), the same three angles roll, pitch, yaw), quaternion
+    [w, x, y, z] (normalised), matrix (3 x 3, a rotation to 1e-9). Default: identity."""
+    given = [k for k in _ORIENTATION_KEYS if k in p]
+    if len(given) > 1:
+        fail("platform", f"give one orientation, not {' and '.join(given)}")
+    if not given:
+        return np.eye(3)
+    key = given[0]
+    where = f"platform.{key}"
+    if key == "rpy":
+        return rpy_matrix(as_vector(p[key], 3, where))
+    if key == "rpy_urdf":
+        r, pt, y = as_vector(p[key], 3, where)
+        cx, sx, cy, sy, cz, sz = np.cos(r), np.sin(r), np.cos(pt), np.sin(pt), np.cos(y), np.sin(y)
+        Rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
+        Ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
+        Rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
+        return Rz @ Ry @ Rx
+    if key == "quaternion":
+        q = as_vector(p[key], 4, where)
+        norm = np.linalg.norm(q)
+        if not norm > 1e-9:
+            fail(where, "a zero quaternion")
+        w, x, y, z = q / norm
+        return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                         [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                         [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+    R = as_matrix3(p[key], where)
+    if np.abs(R.T @ R - np.eye(3)).max() > 1e-9 or np.linalg.det(R) < 0:
+        fail(where, "not a rotation matrix (R^T R = I and det R = +1, to 1e-9)")
+    return R
 
 
 def _check_keys(d, allowed, where):
@@ -89,7 +125,7 @@ class Pkm:
         platform = _core.PlatformSpec()
         home = np.eye(4)
         home[:3, 3] = as_vector(_require(p, "position", "platform"), 3, "platform.position")
-        home[:3, :3] = rpy_matrix(as_vector(p.get("rpy", [0, 0, 0]), 3, "platform.rpy"))
+        home[:3, :3] = platform_orientation(p)
         platform.home = home
         platform.mass = as_number(_require(p, "mass", "platform"), "platform.mass", nonnegative=True)
         platform.com = as_vector(p.get("com", [0, 0, 0]), 3, "platform.com")

@@ -375,3 +375,41 @@ def three_rps_spec():
 def test_parasitic_motion_mechanism_is_rejected_at_load():
     msg = model_error(three_rps_spec())
     assert "limbs[0] (leg1)" in msg and "parasitic motion" in msg and "beyond first order" in msg, msg
+
+
+def test_platform_orientation_forms_agree():
+    """rpy (this format's Rx Ry Rz), rpy_urdf (URDF's Rz Ry Rx), quaternion and matrix describe the
+    same home orientation; two at once, a non-rotation matrix and a zero quaternion are errors."""
+    from scipy.spatial.transform import Rotation
+
+    spec = spec_of("planar_3rrr")
+    base = seapkm.model_from_dict(spec)
+    rpy = [0.0, 0.0, 0.0]
+    R = Rotation.from_euler("XYZ", rpy).as_matrix()  # intrinsic x, y, z = Rx Ry Rz
+    for key, value in (("rpy_urdf", Rotation.from_matrix(R).as_euler("xyz").tolist()),
+                       ("quaternion", np.roll(Rotation.from_matrix(R).as_quat(), 1).tolist()),
+                       ("matrix", R.tolist())):
+        s = spec_of("planar_3rrr")
+        s["platform"].pop("rpy", None)
+        s["platform"][key] = value
+        assert np.allclose(seapkm.model_from_dict(s).platform_home, base.platform_home, atol=1e-12), key
+    # a turned frame: URDF order differs from this format's order, and both are what they say
+    angles = [0.3, -0.2, 0.5]
+    for key, seq in (("rpy", "XYZ"), ("rpy_urdf", "xyz")):
+        s = spec_of("torso")
+        s["platform"].pop("rpy", None)
+        s["platform"][key] = angles
+        with pytest.raises(seapkm.ModelError):  # the limbs were built for the old frame: attach fails
+            seapkm.model_from_dict(s)
+        from seapkm.pkm import platform_orientation
+
+        assert np.allclose(platform_orientation({key: angles}), Rotation.from_euler(seq, angles).as_matrix())
+    s = spec_of("planar_3rrr")
+    s["platform"]["quaternion"] = [1, 0, 0, 0]
+    assert "one orientation" in model_error(s)
+    s["platform"].pop("rpy", None)
+    s["platform"]["quaternion"] = [0, 0, 0, 0]
+    assert "zero quaternion" in model_error(s)
+    s["platform"].pop("quaternion")
+    s["platform"]["matrix"] = (1.5 * np.eye(3)).tolist()
+    assert "not a rotation" in model_error(s)
