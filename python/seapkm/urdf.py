@@ -822,7 +822,7 @@ def model_to_urdf(model: Pkm) -> tuple[str, dict]:
 
     spec = model.spec
     p = spec["platform"]
-    Tp = _pose(rpy_matrix(p.get("rpy", [0, 0, 0])), p["position"])
+    Tp = np.asarray(model.platform_home, float)  # any of the orientation forms, as the loader read it
     link_names, joint_names = {"base"}, set()
 
     def unique(name, used, fallback):
