@@ -308,11 +308,11 @@ class Pkm:
             for i, k in acts:
                 lim = self.joint_limits(l)[k]
                 unit = "m" if self.joint_types[l][k] == "prismatic" else "rad"
-                kunit = "N/m" if unit == "m" else "N m/rad"
+                kunit, munit, dunit = (("N/m", "kg", "N s/m") if unit == "m" else ("N m/rad", "kg m^2", "N m s/rad"))
                 lines.append(
                     f"    actuator {i + 1}: joint {k} ({self.joint_types[l][k]}), limits [{lim[0]:.4g}, {lim[1]:.4g}] "
-                    f"{unit}, K = {self.stiffness[i]:.4g} {kunit}, M_m = {self.motor_inertia[i]:.4g}, "
-                    f"D_m = {self.motor_damping[i]:.4g}")
+                    f"{unit}, K = {self.stiffness[i]:.4g} {kunit}, M_m = {self.motor_inertia[i]:.4g} {munit}, "
+                    f"D_m = {self.motor_damping[i]:.4g} {dunit}")
         for xi in self.massless_free_directions:
             lines.append(f"  free, massless platform direction (platform frame twist): {np.round(xi, 4).tolist()}")
         return "\n".join(lines)
