@@ -72,7 +72,8 @@ if(SEAPKM_BUILD_PYTHON)
     python/bindings/module.cpp
     python/bindings/chain_bindings.cpp
     python/bindings/pkm_bindings.cpp
-    python/bindings/sim_bindings.cpp)
+    python/bindings/sim_bindings.cpp
+    python/bindings/csv_bindings.cpp)
   target_link_libraries(_core PRIVATE seapkm)
   install(TARGETS _core LIBRARY DESTINATION seapkm)
   # the examples ship with the package (seapkm demo, seapkm examples copy DIR) from any folder

@@ -6,10 +6,12 @@ namespace nb = nanobind;
 void bind_chain(nb::module_& m);
 void bind_pkm(nb::module_& m);
 void bind_sim(nb::module_& m);
+void bind_csv(nb::module_& m);
 
 NB_MODULE(_core, m) {
   m.doc() = "seapkm compiled core";
   bind_chain(m);
   bind_pkm(m);
   bind_sim(m);
+  bind_csv(m);
 }

@@ -131,8 +131,11 @@ def _rows_json(rows) -> list:
 def cmd_solve(args) -> int:
     from seapkm.io_utils import write_actuator_table, write_manifest
 
+    import time
+
     from seapkm.solve import solve_to_csv
 
+    start = time.perf_counter()
     model, traj = _load(args.model, args.trajectory)
     out = _prepare_out_dir(args.out)
     path = os.path.join(out, "results.csv")
@@ -153,13 +156,18 @@ def cmd_solve(args) -> int:
         write_manifest(out, ["results.csv", "model.yaml", "actuators.csv"])  # last: the files are one set
     except OSError as e:
         raise UserError(f"{path}: cannot write ({e.strerror})", EXIT_OUTPUT) from None
+    # end to end: reading the files, evaluating the trajectory, solving, writing every file
+    end_to_end = (time.perf_counter() - start) / max(results.n_samples, 1)
     if args.json:
         _print_json({"command": "solve", "results": path, "model": os.path.join(out, "model.yaml"),
                      "samples": results.n_samples, "seconds_per_sample": results.seconds_per_sample,
+                     "seconds_per_sample_end_to_end": end_to_end,
                      "task": list(model.task), "summary": _rows_json(summary_rows(results)),
                      "actuators": _actuators_json(model, results)})
     elif not args.quiet:
-        print(f"wrote {path}: {results.n_samples} samples, {results.seconds_per_sample * 1e6:.1f} us per sample")
+        print(f"wrote {path}: {results.n_samples} samples, {results.seconds_per_sample * 1e6:.1f} us per sample "
+              f"in the solver (all threads), {end_to_end * 1e6:.1f} us per sample end to end (files, trajectory, "
+              "solver, results.csv)")
         print_summary(results)
     return EXIT_OK
 

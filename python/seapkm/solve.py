@@ -6,7 +6,6 @@ All samples are computed in C++ in one call (Solver.solve_task_batch); Python on
 from __future__ import annotations
 
 import functools
-import io
 import os
 import threading
 import time
@@ -102,10 +101,7 @@ class Results:
         """Write results.csv whole or not at all."""
         cols = self.columns()
         data = np.column_stack(list(cols.values()))
-        buf = io.StringIO()
-        buf.write(",".join(cols.keys()) + "\n")
-        np.savetxt(buf, data, delimiter=",", fmt="%.17g")
-        atomic_write_text(path, buf.getvalue())
+        atomic_write_text(path, ",".join(cols.keys()) + "\n" + format_csv_rows(data))
 
 
 def _exclusive(method):
@@ -202,6 +198,12 @@ class Solver:
     def limb_forces(self) -> np.ndarray:
         """(3, L, 6): Q, dQ, d2Q of every limb at the last solved sample."""
         return self._solver.limb_wrenches()
+
+
+def format_csv_rows(data) -> str:
+    """Rows of a (N, C) array as CSV lines, each number as "%.17g" writes it (in C++: about ten
+    times faster than numpy.savetxt, the same characters)."""
+    return _core._format_csv_rows(np.ascontiguousarray(np.asarray(data, dtype=float))).decode("ascii")
 
 
 def _threads(threads) -> int:
@@ -317,7 +319,7 @@ def solve_to_csv(model: Pkm, trajectory: Trajectory, path: str, options=None, ch
                 if not header_written:
                     f.write(",".join(cols.keys()) + "\n")
                     header_written = True
-                np.savetxt(f, np.column_stack(list(cols.values())), delimiter=",", fmt="%.17g")
+                f.write(format_csv_rows(np.column_stack(list(cols.values()))))
                 for k in _SUMMARY_KEYS:
                     a = np.asarray(arrays[k]).reshape(hi - lo, -1)
                     extrema[k] += [a.min(axis=0), a.max(axis=0)]

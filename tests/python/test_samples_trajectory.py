@@ -147,3 +147,19 @@ def test_samples_file_must_be_a_regular_file(tmp_path):
     (tmp_path / "t.yaml").write_text(f"seapkm: 1\nkind: samples\nfile: {tmp_path}\nrate: 100\n", encoding="utf-8")
     with pytest.raises(seapkm.TrajectoryError, match="not a regular file"):
         seapkm.load_trajectory(tmp_path / "t.yaml")
+
+
+def test_fast_csv_rows_are_the_characters_of_savetxt():
+    """results.csv is formatted in C++ (seapkm.solve.format_csv_rows): the very characters of
+    numpy.savetxt(fmt="%.17g"), over the whole double range and the special values."""
+    import io
+
+    from seapkm.solve import format_csv_rows
+
+    rng = np.random.default_rng(7)
+    a = rng.normal(size=(500, 9)) * 10.0 ** rng.integers(-300, 300, size=(500, 9))
+    a = np.vstack([a, [0.1, -0.0, 0.0, 5e-324, np.inf, -np.inf, np.nan, 1.0, -2.5]])
+    ref = io.StringIO()
+    np.savetxt(ref, a, delimiter=",", fmt="%.17g")
+    assert format_csv_rows(a) == ref.getvalue()
+    assert np.array_equal(np.loadtxt(io.StringIO(format_csv_rows(a[:-1])), delimiter=","), a[:-1])
