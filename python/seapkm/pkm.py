@@ -39,6 +39,63 @@ def rpy_matrix(rpy) -> np.ndarray:
     return Rx @ Ry @ Rz
 
 
+def _merged_body(a: dict, b: dict, where: str) -> dict:
+    """One body with the mass properties of two rigidly joined ones (world coordinates at home:
+    masses add, the COM is the mass-weighted mean, each inertia moves to it by the parallel-axis
+    theorem)."""
+    bodies = []
+    for body, w in ((a, f"{where}"), (b, f"{where} (fixed)")):
+        m = as_number(body.get("mass", 0.0), f"{w}.mass", nonnegative=True)
+        c = as_vector(body.get("com", [0, 0, 0]), 3, f"{w}.com")
+        inertia = as_matrix3(body.get("inertia", np.zeros((3, 3))), f"{w}.inertia")
+        bodies.append((m, c, inertia))
+    m = bodies[0][0] + bodies[1][0]
+    if m == 0.0:
+        return {"mass": 0.0}
+    com = (bodies[0][0] * bodies[0][1] + bodies[1][0] * bodies[1][1]) / m
+    inertia = np.zeros((3, 3))
+    for mk, ck, Ik in bodies:
+        d = ck - com
+        inertia += Ik + mk * (d @ d * np.eye(3) - np.outer(d, d))
+    out = {k: v for k, v in a.items() if k == "name"}
+    out.update({"mass": float(m), "com": com.tolist(), "inertia": inertia.tolist()})
+    return out
+
+
+def merge_fixed_joints(spec: dict) -> dict:
+    """The spec with every `type: fixed` joint of a limb removed and its body merged into the body
+    before it (rigidly attached; a fixed joint first in a limb welds its body to the ground, which
+    carries it). Returns spec itself when there is none. Errors name the joint."""
+    limbs = spec.get("limbs") if isinstance(spec, dict) else None
+    if not isinstance(limbs, list) or not any(
+            isinstance(limb, dict) and isinstance(limb.get("joints"), list)
+            and any(isinstance(j, dict) and j.get("type") == "fixed" for j in limb["joints"]) for limb in limbs):
+        return spec
+    spec = copy.deepcopy(spec)
+    for l, limb in enumerate(spec["limbs"]):
+        joints, bodies = limb.get("joints"), limb.get("bodies")
+        if not isinstance(joints, list) or not isinstance(bodies, list) or len(bodies) != len(joints):
+            continue  # the loader names the problem
+        kept_j, kept_b = [], []
+        for k, (j, b) in enumerate(zip(joints, bodies)):
+            where = f"limbs[{l}].joints[{k}]"
+            if not (isinstance(j, dict) and j.get("type") == "fixed"):
+                kept_j.append(j)
+                kept_b.append(b)
+                continue
+            extra = set(j) - {"type", "name"}
+            if extra:
+                fail(f"{where}.{sorted(extra)[0]}", "a fixed joint takes only 'type' and 'name'")
+            if not isinstance(b, dict):
+                fail(f"limbs[{l}].bodies[{k}]", "expected a mapping with 'mass'")
+            if kept_b:
+                kept_b[-1] = _merged_body(kept_b[-1], b, f"limbs[{l}].bodies[{k - 1}]")
+        if not kept_j:
+            fail(f"limbs[{l}].joints", "only fixed joints: a limb needs at least one moving joint")
+        limb["joints"], limb["bodies"] = kept_j, kept_b
+    return spec
+
+
 def platform_orientation(p: dict) -> np.ndarray:
     """R_home from at most one of: rpy (Rx(r) Ry(p) Rz(y), this format's order), rpy_urdf (URDF/ROS
     order: Rz(yaw) Ry(pitch) Rx(roll), the same three angles roll, pitch, yaw), quaternion
@@ -103,10 +160,11 @@ class Pkm:
 
     def __init__(self, spec: dict, source: str | None = None):
         try:
+            spec = merge_fixed_joints(spec)
             self._build(spec)
         except ValueError as e:
             raise ModelError(str(e)) from None
-        self.spec = copy.deepcopy(spec)
+        self.spec = copy.deepcopy(spec)  # with fixed joints merged: every joint is one DOF of the core
         self.source = source
 
     def _build(self, d: dict):

@@ -413,3 +413,27 @@ def test_platform_orientation_forms_agree():
     s["platform"].pop("quaternion")
     s["platform"]["matrix"] = (1.5 * np.eye(3)).tolist()
     assert "not a rotation" in model_error(s)
+
+
+def test_fixed_joint_merges_its_body_into_the_one_before():
+    """A distal link split into two bodies welded by a `type: fixed` joint solves exactly like the
+    one-body link (mass properties combined by the parallel-axis theorem at load)."""
+    model, traj = example("planar_3rrr")
+    spec = spec_of("planar_3rrr")
+    limb = spec["limbs"][0]
+    whole = limb["bodies"][1]
+    m, c, inertia = whole["mass"], np.array(whole["com"]), np.array(whole["inertia"])
+    # two halves of the link: masses m/2 at c -+ d; inertias chosen so the sum is the original
+    d = np.array([0.01, -0.02, 0.0])
+    half = inertia / 2 - (m / 2) * (d @ d * np.eye(3) - np.outer(d, d))
+    limb["bodies"][1] = {"mass": m / 2, "com": (c - d).tolist(), "inertia": half.tolist()}
+    limb["joints"].insert(2, {"type": "fixed", "name": "weld"})
+    limb["bodies"].insert(2, {"mass": m / 2, "com": (c + d).tolist(), "inertia": half.tolist()})
+    welded = seapkm.model_from_dict(spec)
+    assert welded.limb_joint_counts == model.limb_joint_counts
+    t = sample_times(traj, 3)
+    a, b = seapkm.solve(model, traj, times=t), seapkm.solve(welded, traj, times=t)
+    for key in ("u", "du", "d2u"):
+        assert np.allclose(a[key], b[key], rtol=0, atol=1e-12 * np.abs(a[key]).max()), key
+    spec["limbs"][0]["joints"][2]["axis"] = [0, 0, 1]
+    assert "limbs[0].joints[2].axis" in model_error(spec) and "only 'type' and 'name'" in model_error(spec)
