@@ -337,11 +337,27 @@ def cmd_simulate(args) -> int:
         gains = {"pole": args.pole, "integral": not args.no_integral}
     elif args.controller == "pd":
         gains = {"bandwidth": args.pd_bandwidth}
-    plant = scaled_model(model, args.mass_scale) if args.mass_scale != 1.0 else model
+    from seapkm.controllers import Reference, make_controller
+    from seapkm.hardware import HardwareController, perturbed_model
+
+    one = lambda v: None if v is None else (v[0] if len(v) == 1 else v)  # noqa: E731
+    try:
+        plant = perturbed_model(model, args.mass_scale, one(args.stiffness_scale))
+        hardware = {k: one(getattr(args, k)) for k in ("force_limit", "resolution", "motor_resolution", "noise",
+                                                        "motor_noise")}
+        controller, hold = args.controller, False
+        if any(v is not None for v in hardware.values()):
+            if args.integrator != "rk4":
+                raise ValueError("--force-limit, --resolution and --noise need --integrator rk4 (a sampled law)")
+            law = make_controller(args.controller, Reference(model, traj), **gains)
+            controller, hold = HardwareController(law, seed=args.seed, **hardware), True
+    except ValueError as e:
+        raise UserError(str(e)) from None
     out = _prepare_out_dir(args.out)
     try:
-        sim = simulate(model, traj, args.controller, plant_model=plant, duration=args.duration, offset=args.offset,
-                       rtol=args.rtol, atol=args.atol, rate=args.rate, gains=gains, integrator=args.integrator)
+        sim = simulate(model, traj, controller, plant_model=plant, duration=args.duration, offset=args.offset,
+                       rtol=args.rtol, atol=args.atol, rate=args.rate, gains=gains, integrator=args.integrator,
+                       hold=hold)
     except SimulationError as e:
         print(f"seapkm simulate: error: {e}", file=sys.stderr)
         return EXIT_FAILED
@@ -361,6 +377,7 @@ def cmd_simulate(args) -> int:
                      "lost_at": _num(sim.info["lost_at"]) if "lost_at" in sim.info else None,
                      "max_position_error": _num(sim.max_pos_err), "max_orientation_error": _num(sim.max_rot_err),
                      "final_position_error": _num(sim.pos_err[-1]),
+                     "saturated_ticks": len(getattr(controller, "saturated", []) or []),
                      "final_orientation_error": _num(sim.rot_err[-1])})
         return EXIT_OK
     if args.quiet:
@@ -374,6 +391,13 @@ def cmd_simulate(args) -> int:
     print(f"  max orientation error  {sim.max_rot_err:12.5g} rad")
     print(f"  final position error   {sim.pos_err[-1]:12.5g} m")
     print(f"  final orientation error{sim.rot_err[-1]:12.5g} rad")
+    saturated = getattr(controller, "saturated", None)
+    if saturated:
+        names = sorted({model.actuator_names[i] for _, idx in saturated for i in idx})
+        print(f"  motor force limit hit on {len(saturated)} control ticks (first at t = {saturated[0][0]:.6g} s): "
+              f"{', '.join(names)}")
+    elif saturated is not None and hardware.get("force_limit") is not None:
+        print("  motor force limit never hit")
     return EXIT_OK
 
 
@@ -485,6 +509,19 @@ def build_parser() -> argparse.ArgumentParser:
     sm.add_argument("--pole", type=float, default=30.0, help="flatness: closed-loop poles at -POLE rad/s (default 30)")
     sm.add_argument("--no-integral", action="store_true", help="flatness: without integral action")
     sm.add_argument("--pd-bandwidth", type=float, default=30.0, help="pd: motor loop bandwidth in rad/s (default 30)")
+    hw = sm.add_argument_group("hardware (seapkm.hardware): the law then runs once per 1 ms tick and is held")
+    hw.add_argument("--force-limit", type=float, nargs="+", metavar="F",
+                    help="motor force limit |tau| (N or N m), one value or one per actuator; saturation is reported")
+    hw.add_argument("--resolution", type=float, nargs="+", metavar="Q",
+                    help="quantisation step of the measured task coordinates (m, rad), one or one per coordinate")
+    hw.add_argument("--motor-resolution", type=float, nargs="+", metavar="Q",
+                    help="quantisation step of the motor encoders, one or one per actuator")
+    hw.add_argument("--noise", type=float, nargs="+", metavar="SIGMA",
+                    help="standard deviation of the task-coordinate measurement noise (rates: differenced)")
+    hw.add_argument("--motor-noise", type=float, nargs="+", metavar="SIGMA", help="the same for the motor encoders")
+    hw.add_argument("--seed", type=int, default=0, help="of the noise (default 0)")
+    hw.add_argument("--stiffness-scale", type=float, nargs="+", metavar="S",
+                    help="the plant's springs: K times S, one value or one per actuator (a stiffness error)")
     output_flags(sm)
     sm.set_defaults(func=cmd_simulate)
 
