@@ -5,6 +5,7 @@ even after a kill between two renames (docs/formats.md, "Other outputs")."""
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
@@ -19,12 +20,21 @@ def atomic_write_text(path: str, text: str) -> None:
 
 
 def atomic_write_bytes(path: str, data: bytes) -> None:
+    with atomic_writer(path, "wb") as f:
+        f.write(data)
+
+
+@contextlib.contextmanager
+def atomic_writer(path: str, mode: str = "w"):
+    """A file opened for writing under a temporary name beside path: on a clean exit it is
+    flushed to disk and renamed to path (with an ordinary new file's permissions); on an error
+    it is removed and path is untouched."""
     path = os.fspath(path)
     directory = os.path.dirname(os.path.abspath(path))
     fd, tmp = tempfile.mkstemp(prefix=".tmp-", dir=directory)
     try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
+        with os.fdopen(fd, mode, **({} if "b" in mode else {"encoding": "utf-8"})) as f:
+            yield f
             f.flush()
             os.fsync(f.fileno())  # the data is on disk before the name points to it
         # mkstemp makes the file private (0600); give it the permissions of an ordinary new file

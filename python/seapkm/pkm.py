@@ -29,14 +29,26 @@ class ModelError(ValueError):
     """A model file or dict that does not follow the schema; the message names the field path."""
 
 
-def rpy_matrix(rpy) -> np.ndarray:
-    """R = Rx(r) Ry(p) Rz(y)."""
-    r, p, y = rpy
+def _axis_rotations(angles):
+    """Rx(r), Ry(p), Rz(y) of three angles."""
+    r, p, y = angles
     cx, sx, cy, sy, cz, sz = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
     Rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
     Ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
     Rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
+    return Rx, Ry, Rz
+
+
+def rpy_matrix(rpy) -> np.ndarray:
+    """R = Rx(r) Ry(p) Rz(y): this format's order (that of the task coordinates a, b, c)."""
+    Rx, Ry, Rz = _axis_rotations(rpy)
     return Rx @ Ry @ Rz
+
+
+def urdf_rpy_matrix(rpy) -> np.ndarray:
+    """R = Rz(yaw) Ry(pitch) Rx(roll) of rpy = (roll, pitch, yaw): URDF's and ROS's order."""
+    Rx, Ry, Rz = _axis_rotations(rpy)
+    return Rz @ Ry @ Rx
 
 
 def _merged_body(a: dict, b: dict, where: str) -> dict:
@@ -110,12 +122,7 @@ def platform_orientation(p: dict) -> np.ndarray:
     if key == "rpy":
         return rpy_matrix(as_vector(p[key], 3, where))
     if key == "rpy_urdf":
-        r, pt, y = as_vector(p[key], 3, where)
-        cx, sx, cy, sy, cz, sz = np.cos(r), np.sin(r), np.cos(pt), np.sin(pt), np.cos(y), np.sin(y)
-        Rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
-        Ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
-        Rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
-        return Rz @ Ry @ Rx
+        return urdf_rpy_matrix(as_vector(p[key], 3, where))
     if key == "quaternion":
         q = as_vector(p[key], 4, where)
         norm = np.linalg.norm(q)

@@ -13,7 +13,7 @@ import time
 import numpy as np
 
 from seapkm import _core
-from seapkm.io_utils import atomic_write_text
+from seapkm.io_utils import atomic_write_text, atomic_writer
 from seapkm.pkm import Pkm
 from seapkm.trajectory import Trajectory
 
@@ -281,62 +281,45 @@ def solve_to_csv(model: Pkm, trajectory: Trajectory, path: str, options=None, ch
     renamed to path at the end: memory stays at one chunk however long the trajectory (up to
     Trajectory.MAX_STREAMED_SAMPLES), and the file is complete or absent. progress(done, total) is
     called after each chunk. Raises SolveError naming the first failing sample (nothing written)."""
-    import tempfile
-
     try:
         trajectory.check_model(model.task)
         n = trajectory.sample_count(trajectory.MAX_STREAMED_SAMPLES)
     except ValueError as e:
         raise SolveError(str(e)) from None
     solver = Solver(model, options)
-    directory = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", dir=directory)
     extrema = {k: [] for k in _SUMMARY_KEYS}
     solve_seconds = 0.0
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            header_written = False
-            for lo in range(0, n, chunk):
-                hi = min(lo + chunk, n)
-                t = np.arange(lo, hi) / trajectory.rate
-                x = trajectory.derivatives(t)
-                if not np.all(np.isfinite(x)):
-                    i = lo + int(np.argwhere(~np.isfinite(x))[0][0])
-                    raise SolveError(f"sample {i} (t = {i / trajectory.rate:.6g} s): non-finite task coordinates",
-                                     index=i, time=i / trajectory.rate)
-                start = time.perf_counter()
-                try:
-                    out = solver.solve_task_batch(x, t, threads=threads)
-                except SolveError as e:  # name the sample of the whole run, not of the chunk
-                    import re
+    with atomic_writer(path) as f:
+        header_written = False
+        for lo in range(0, n, chunk):
+            hi = min(lo + chunk, n)
+            t = np.arange(lo, hi) / trajectory.rate
+            x = trajectory.derivatives(t)
+            if not np.all(np.isfinite(x)):
+                i = lo + int(np.argwhere(~np.isfinite(x))[0][0])
+                raise SolveError(f"sample {i} (t = {i / trajectory.rate:.6g} s): non-finite task coordinates",
+                                 index=i, time=i / trajectory.rate)
+            start = time.perf_counter()
+            try:
+                out = solver.solve_task_batch(x, t, threads=threads)
+            except SolveError as e:  # name the sample of the whole run, not of the chunk
+                import re
 
-                    i = lo + (e.index or 0)
-                    raise SolveError(re.sub(r"^sample \d+", f"sample {i}", str(e)), index=i, time=e.time) from None
-                solve_seconds += time.perf_counter() - start
-                arrays = {k: v for k, v in out.items() if k not in ("failed_index", "message")}
-                part = Results(model, t, x, arrays, 0.0)
-                cols = part.columns()
-                if not header_written:
-                    f.write(",".join(cols.keys()) + "\n")
-                    header_written = True
-                f.write(format_csv_rows(np.column_stack(list(cols.values()))))
-                for k in _SUMMARY_KEYS:
-                    a = np.asarray(arrays[k]).reshape(hi - lo, -1)
-                    extrema[k] += [a.min(axis=0), a.max(axis=0)]
-                if progress is not None:
-                    progress(hi, n)
-            f.flush()
-            os.fsync(f.fileno())
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+                i = lo + (e.index or 0)
+                raise SolveError(re.sub(r"^sample \d+", f"sample {i}", str(e)), index=i, time=e.time) from None
+            solve_seconds += time.perf_counter() - start
+            arrays = {k: v for k, v in out.items() if k not in ("failed_index", "message")}
+            part = Results(model, t, x, arrays, 0.0)
+            cols = part.columns()
+            if not header_written:
+                f.write(",".join(cols.keys()) + "\n")
+                header_written = True
+            f.write(format_csv_rows(np.column_stack(list(cols.values()))))
+            for k in _SUMMARY_KEYS:
+                a = np.asarray(arrays[k]).reshape(hi - lo, -1)
+                extrema[k] += [a.min(axis=0), a.max(axis=0)]
+            if progress is not None:
+                progress(hi, n)
     stacked = {k: np.array(v) for k, v in extrema.items()}
     stacked["actuation_condition"] = stacked["actuation_condition"].reshape(-1)
     return ResultsSummary(model, n, [0.0, (n - 1) / trajectory.rate], stacked, solve_seconds / max(n, 1))

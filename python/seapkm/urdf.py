@@ -91,7 +91,7 @@ import os
 
 import numpy as np
 
-from seapkm.pkm import ModelError, Pkm, parse_task, rpy_matrix
+from seapkm.pkm import ModelError, Pkm, parse_task, rpy_matrix, urdf_rpy_matrix
 
 __all__ = ["model_from_urdf", "model_to_urdf", "export_urdf", "UrdfError", "register_cli"]
 
@@ -116,12 +116,7 @@ def _fail(msg):
 # -- rotations -------------------------------------------------------------------------------------
 def _urdf_rpy_matrix(rpy) -> np.ndarray:
     """URDF/ROS order: R = Rz(y) Ry(p) Rx(r)."""
-    r, p, y = rpy
-    cx, sx, cy, sy, cz, sz = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
-    Rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
-    Ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
-    Rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
-    return Rz @ Ry @ Rx
+    return urdf_rpy_matrix(rpy)
 
 
 def _seapkm_rpy(R) -> list[float]:
