@@ -158,10 +158,15 @@ def cmd_solve(args) -> int:
         raise UserError(f"{path}: cannot write ({e.strerror})", EXIT_OUTPUT) from None
     # end to end: reading the files, evaluating the trajectory, solving, writing every file
     end_to_end = (time.perf_counter() - start) / max(results.n_samples, 1)
+    from seapkm.plausibility import model_warnings, result_warnings
+
+    warnings_found = model_warnings(model) + result_warnings(model, results)
+    for w in warnings_found:
+        print(f"seapkm solve: warning: {w}", file=sys.stderr)
     if args.json:
         _print_json({"command": "solve", "results": path, "model": os.path.join(out, "model.yaml"),
                      "samples": results.n_samples, "seconds_per_sample": results.seconds_per_sample,
-                     "seconds_per_sample_end_to_end": end_to_end,
+                     "seconds_per_sample_end_to_end": end_to_end, "warnings": warnings_found,
                      "task": list(model.task), "summary": _rows_json(summary_rows(results)),
                      "actuators": _actuators_json(model, results)})
     elif not args.quiet:
@@ -169,6 +174,9 @@ def cmd_solve(args) -> int:
               f"in the solver (all threads), {end_to_end * 1e6:.1f} us per sample end to end (files, trajectory, "
               "solver, results.csv)")
         print_summary(results)
+    if warnings_found and args.strict:
+        print(f"seapkm solve: error: {len(warnings_found)} plausibility warning(s) and --strict", file=sys.stderr)
+        return EXIT_FAILED
     return EXIT_OK
 
 
@@ -442,6 +450,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("model")
     s.add_argument("trajectory")
     s.add_argument("--out", required=True, metavar="DIR")
+    s.add_argument("--strict", action="store_true",
+                   help="plausibility warnings (stroke, force limit, condition above 1e4, millimetre models) are "
+                        "errors (exit 1)")
     solver_flags(s)
     output_flags(s)
     s.set_defaults(func=cmd_solve)

@@ -22,7 +22,7 @@ _TOP_KEYS = {"seapkm", "name", "gravity", "platform", "limbs", "actuators", "des
 _PLATFORM_KEYS = {"position", "rpy", "rpy_urdf", "quaternion", "matrix", "mass", "com", "inertia", "task"}
 _ORIENTATION_KEYS = ("rpy", "rpy_urdf", "quaternion", "matrix")
 _LIMB_KEYS = {"name", "joints", "bodies", "attach"}
-_ACTUATOR_KEYS = {"stiffness", "motor_inertia", "motor_damping", "redundancy", "weights"}
+_ACTUATOR_KEYS = {"stiffness", "motor_inertia", "motor_damping", "redundancy", "weights", "stroke", "force_limit"}
 
 
 class ModelError(ValueError):
@@ -239,7 +239,7 @@ class Pkm:
             fail("limbs", "no joint has 'actuated: true'")
         counts = [len(s.actuated_joints) for s in specs]
         odd = "; ".join(f"limbs[{l}] ({self.limb_names[l]}) has {c}" for l, c in enumerate(counts) if c != 1)
-        for key in ("stiffness", "motor_inertia", "motor_damping", "weights"):
+        for key in ("stiffness", "motor_inertia", "motor_damping", "weights", "stroke", "force_limit"):
             v = a.get(key)
             if isinstance(v, list) and len(v) != n_act:
                 fail(f"actuators.{key}", f"expected {n_act} numbers, one per actuated joint in limb order then "
@@ -259,6 +259,16 @@ class Pkm:
             redundancy.minimum_norm = True
         if "weights" in a:
             redundancy.weights = [float(w) for w in as_vector(a["weights"], n_act, "actuators.weights")]
+        # optional hardware limits, checked by seapkm.plausibility after a solve (warnings)
+        self.stroke = self.force_limit = None
+        for key in ("stroke", "force_limit"):
+            if key in a:
+                v = a[key]
+                v = [v] * n_act if isinstance(v, (int, float)) and not isinstance(v, bool) else v
+                lim = as_vector(v, n_act, f"actuators.{key}", allow_inf=True)
+                if np.any(lim <= 0):
+                    fail(f"actuators.{key}", "expected positive limits (.inf for none)")
+                setattr(self, key, lim)
         self._model = _core.PkmModel(specs, platform, acts, self.gravity, redundancy)
         self.joint_types = [[j["type"] for j in limb["joints"]] for limb in limbs]
 
