@@ -111,7 +111,10 @@ def controller_comparison(model, traj, png_path: str):
     }
     plot_tracking(runs, png_path, title=f"platform tracking error, first {COMPARISON_SECONDS:g} s")
     for label, sim in runs.items():
-        print(f"  {label:<36} max position error {sim.pos_err.max():.3g} m, "
+        # the peak includes the initial offset of the feedback runs; the last half shows what each
+        # law settles to
+        late = sim.pos_err[len(sim.pos_err) // 2:]
+        print(f"  {label:<36} max position error {sim.pos_err.max():.3g} m (last half {late.max():.3g} m), "
               f"orientation {sim.rot_err.max():.3g} rad")
     caption = ("Closed-loop simulation of the SEA-driven platform (seapkm simulate), the first "
                f"{COMPARISON_SECONDS:g} s: the feed-forward laws alone are open-loop unstable, so a longer run "
