@@ -168,27 +168,20 @@ PkmStatus actuator_forces_impl(const PkmModel& model, PkmData& data, const PkmOp
     const Matrix6& J_inv = data.limb_J_inv[l];
     const auto J_invT = J_inv.transpose();
     const bool square = n == kPlatformDof;
-    const Matrix6& dJ_pad = data.limb_padded[l].dJ;
-    const Matrix6& d2J_pad = data.limb_padded[l].d2J;
-    const Eigen::Map<const Matrix6> dJ(square ? cd.dJ.data() : dJ_pad.data());
-    const Eigen::Map<const Matrix6> d2J(square ? cd.d2J.data() : d2J_pad.data());
-    Vector6 Q, dQ, d2Q;
-    if (square) {
-      Q = Eigen::Map<const Vector6>(cd.Q.data());
+    // 6-joint limbs are read in place; shorter ones through their zero-padded copies
+    PaddedJacobians& pad = data.limb_padded[l];
+    const Eigen::Map<const Matrix6> dJ(square ? cd.dJ.data() : pad.dJ.data());
+    const Eigen::Map<const Matrix6> d2J(square ? cd.d2J.data() : pad.d2J.data());
+    if (!square) {
+      pad.Q.head(n) = cd.Q;
       if (Order >= 2) {
-        dQ = Eigen::Map<const Vector6>(cd.dQ.data());
-        d2Q = Eigen::Map<const Vector6>(cd.d2Q.data());
-      }
-    } else {
-      Q.setZero();
-      Q.head(n) = cd.Q;
-      if (Order >= 2) {
-        dQ.setZero();
-        d2Q.setZero();
-        dQ.head(n) = cd.dQ;
-        d2Q.head(n) = cd.d2Q;
+        pad.dQ.head(n) = cd.dQ;
+        pad.d2Q.head(n) = cd.d2Q;
       }
     }
+    const Eigen::Map<const Vector6> Q(square ? cd.Q.data() : pad.Q.data());
+    const Eigen::Map<const Vector6> dQ(square ? cd.dQ.data() : pad.dQ.data());
+    const Eigen::Map<const Vector6> d2Q(square ? cd.d2Q.data() : pad.d2Q.data());
     const Vector6 w = J_invT * Q;
     data.b += w;
     if (Order >= 2) {

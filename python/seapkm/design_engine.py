@@ -29,6 +29,7 @@ import uuid
 import numpy as np
 
 from seapkm.design_study import METRICS, SEA_PARAMETERS, Study
+from seapkm.io_utils import atomic_writer
 
 __all__ = ["DesignError", "EngineStats", "plan_tasks", "run_tasks", "read_dataset", "task_key", "design_keys",
            "results_folder", "solve_task", "study_tasks"]
@@ -200,16 +201,8 @@ def _write_part(folder, study: Study, task: Task, dkeys, sea, result) -> int:
     table = pa.table(cols)
     os.makedirs(folder, exist_ok=True)
     name = f"part-{task.key[:16]}-{uuid.uuid4().hex[:8]}.parquet"
-    tmp = os.path.join(folder, f".tmp-{name}")
-    try:
-        pq.write_table(table, tmp)
-        os.replace(tmp, os.path.join(folder, name))
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+    with atomic_writer(os.path.join(folder, name), "wb") as f:  # a part is whole or absent
+        pq.write_table(table, f)
     return n
 
 

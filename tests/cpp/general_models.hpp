@@ -152,20 +152,14 @@ inline std::vector<GeneralModel> general_models() {
 }
 
 // x_i(t) = amp_i sin(w_i t + phi_i) for the model's task coordinates (rows 0..delta-1).
-struct GeneralTrajectory {
-  Vector6 amp, w, phi;
+// (rows of coordinates outside the model's task get amplitude 0)
+struct GeneralTrajectory : TaskTrajectory {
   GeneralTrajectory(const GeneralModel& g, Rng& rng) {
     for (int k = 0; k < 6; ++k) {
       amp[k] = g.amplitude[k] * rng.uniform(0.7, 1.0);
       w[k] = rng.uniform(2.0, 5.0);
       phi[k] = rng.uniform(-kPi, kPi);
     }
-  }
-  seapkm::TaskDerivatives operator()(double t) const {
-    seapkm::TaskDerivatives x;
-    for (int d = 0; d < 5; ++d)
-      for (int k = 0; k < 6; ++k) x(k, d) = amp[k] * std::pow(w[k], d) * std::sin(w[k] * t + phi[k] + 0.5 * kPi * d);
-    return x;
   }
 };
 

@@ -439,6 +439,7 @@ inline GoughStewart make_gough_stewart(const GoughStewartOptions& opt = GoughSte
 // Task trajectory x_k(t) = amp_k sin(w_k t + phi_k): 0.02 m for x, y, z and 0.1 rad for a, b, c.
 struct TaskTrajectory {
   Vector6 amp, w, phi;
+  TaskTrajectory() = default;  // for trajectories that draw their own amp, w, phi
   explicit TaskTrajectory(Rng& rng, double w_lo = 2.0, double w_hi = 5.0) {
     for (int k = 0; k < 6; ++k) {
       amp[k] = (k < 3 ? 0.02 : 0.1) * rng.uniform(0.5, 1.0);

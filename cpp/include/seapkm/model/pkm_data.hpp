@@ -47,9 +47,11 @@ using TaskActuatorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic,
 using TaskVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1>;
 using ActuatorMatrix = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kMaxActuators>;  // 6 x n_a
 
-// Jacobian of a limb with fewer than 6 joints and its derivatives, zero-padded to 6 x 6.
+// Jacobian of a limb with fewer than 6 joints, its derivatives and its joint forces, zero-padded
+// to 6 rows, so the projections use the same fixed-size code as a 6-joint limb.
 struct PaddedJacobians {
   Matrix6 J = Matrix6::Zero(), dJ = Matrix6::Zero(), d2J = Matrix6::Zero(), d3J = Matrix6::Zero();
+  Vector6 Q = Vector6::Zero(), dQ = Vector6::Zero(), d2Q = Vector6::Zero();
 };
 
 struct PkmData {
