@@ -32,6 +32,20 @@ if(SEAPKM_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# ---- fuzzing and ThreadSanitizer (make fuzz, make test-sanitize; docs/reliability.md) ----
+option(SEAPKM_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only; the library with fuzzer-no-link, ASan, UBSan)" OFF)
+option(SEAPKM_SANITIZE_THREAD "Build with ThreadSanitizer (make test-sanitize, build/tsan)" OFF)
+if(SEAPKM_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+  add_subdirectory(tests/fuzz)
+endif()
+if(SEAPKM_SANITIZE_THREAD)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=thread)
+endif()
+# ---- end fuzzing and ThreadSanitizer ----
+
 add_library(seapkm STATIC
   cpp/src/chain_model.cpp
   cpp/src/forward_kinematics.cpp
@@ -73,7 +87,8 @@ if(SEAPKM_BUILD_PYTHON)
     python/bindings/chain_bindings.cpp
     python/bindings/pkm_bindings.cpp
     python/bindings/sim_bindings.cpp
-    python/bindings/csv_bindings.cpp)
+    python/bindings/csv_bindings.cpp
+    python/bindings/text_bindings.cpp)  # the text readers, for tests/fuzz
   target_link_libraries(_core PRIVATE seapkm)
   install(TARGETS _core LIBRARY DESTINATION seapkm)
   # the examples ship with the package (seapkm demo, seapkm examples copy DIR) from any folder

@@ -63,3 +63,108 @@ bench: install $(VENV)/.deps
 
 clean:
 	rm -rf build out
+
+# ---- fuzzing and the extended sanitizer runs (issue 11; docs/reliability.md, "Fuzzing", "Sanitizers") ----
+# make fuzz: every harness FUZZ_TIME seconds (default 300), the C++ text readers under libFuzzer
+# (clang, installed by tests/fuzz/install_clang.sh when missing) and the Python loaders under
+# atheris; new inputs accumulate in build/fuzz/corpus/TARGET, findings in build/fuzz/crash-*.
+# make fuzz-short (part of make test): the libFuzzer targets for FUZZ_SHORT_RUNS inputs each with
+# a fixed seed, when clang is installed (else skipped: pytest's tests/python/test_fuzz_short.py
+# runs every atheris harness, the C++ text readers included through the binding).
+FUZZ_BUILD      ?= build/fuzz
+FUZZ_TIME       ?= 300
+FUZZ_SHORT_RUNS ?= 3000
+FUZZ_CXX_TARGETS ?= text_model text_samples
+FUZZ_PY_TARGETS  ?= model_yaml trajectory_yaml samples_csv text_model text_samples
+FUZZ_OPTS       = -timeout=10 -rss_limit_mb=2048 -max_len=16384 -print_final_stats=1
+.PHONY: fuzz fuzz-build fuzz-short test-sanitize-python test-sanitize-thread
+
+fuzz-build: install
+	sh tests/fuzz/install_clang.sh
+	CXX=clang++ cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSEAPKM_FUZZ=ON \
+	      -DPython_EXECUTABLE=$(abspath $(PY)) > /dev/null
+	cmake --build $(FUZZ_BUILD) -j$(JOBS)
+	rm -rf $(FUZZ_BUILD)/seeds && $(PY) tests/fuzz/make_seeds.py $(FUZZ_BUILD)/seeds
+
+fuzz: fuzz-build $(VENV)/.deps
+	@for t in $(FUZZ_CXX_TARGETS); do \
+	    echo "== libFuzzer fuzz_$$t, $(FUZZ_TIME) s"; mkdir -p $(FUZZ_BUILD)/corpus/$$t; \
+	    SEAPKM_FUZZ_MODELS=$(FUZZ_BUILD)/seeds/text_model $(FUZZ_BUILD)/tests/fuzz/fuzz_$$t $(FUZZ_OPTS) \
+	        -max_total_time=$(FUZZ_TIME) -artifact_prefix=$(FUZZ_BUILD)/ \
+	        $(FUZZ_BUILD)/corpus/$$t $(FUZZ_BUILD)/seeds/$$t || exit 1; \
+	done
+	@for t in $(FUZZ_PY_TARGETS); do \
+	    echo "== atheris $$t, $(FUZZ_TIME) s"; mkdir -p $(FUZZ_BUILD)/corpus/py_$$t; \
+	    SEAPKM_FUZZ_WORK=$(FUZZ_BUILD)/work $(PY) tests/fuzz/atheris_harness.py $$t $(FUZZ_OPTS) \
+	        -max_total_time=$(FUZZ_TIME) -artifact_prefix=$(FUZZ_BUILD)/py_ \
+	        $(FUZZ_BUILD)/corpus/py_$$t $(FUZZ_BUILD)/seeds/$$t || exit 1; \
+	done
+
+fuzz-short: install
+	@if sh tests/fuzz/install_clang.sh --check; then \
+	    $(MAKE) --no-print-directory fuzz-build || exit 1; \
+	    for t in $(FUZZ_CXX_TARGETS); do \
+	        echo "== libFuzzer fuzz_$$t: $(FUZZ_SHORT_RUNS) inputs, seed 1"; \
+	        rm -rf $(FUZZ_BUILD)/short/$$t && mkdir -p $(FUZZ_BUILD)/short/$$t; \
+	        SEAPKM_FUZZ_MODELS=$(FUZZ_BUILD)/seeds/text_model $(FUZZ_BUILD)/tests/fuzz/fuzz_$$t $(FUZZ_OPTS) \
+	            -seed=1 -runs=$(FUZZ_SHORT_RUNS) -artifact_prefix=$(FUZZ_BUILD)/ \
+	            $(FUZZ_BUILD)/short/$$t $(FUZZ_BUILD)/seeds/$$t > $(FUZZ_BUILD)/short/$$t.log 2>&1; \
+	        rc=$$?; tail -n 12 $(FUZZ_BUILD)/short/$$t.log | grep -E "^(Done|stat::number_of_executed_units|==|SUMMARY)|fuzz finding"; \
+	        [ $$rc -eq 0 ] || { tail -n 40 $(FUZZ_BUILD)/short/$$t.log; exit 1; }; \
+	    done; \
+	else \
+	    echo "== fuzz-short: no clang with libFuzzer (make fuzz installs it); the text readers are fuzzed through the binding (tests/python/test_fuzz_short.py)"; \
+	fi
+
+test: fuzz-short
+# ---- end fuzzing ----
+
+# ---- Python extension under ASan+UBSan, ThreadSanitizer (part of make test-sanitize) ----
+# The extension is built by CMake (not pip) into build/sanitize-python and staged with the
+# package's Python files in build/sanitize-python/site, which PYTHONPATH puts first; CPython is not
+# instrumented, so the sanitizer runtime is preloaded (LD_PRELOAD) and leak checking is off
+# (CPython keeps its objects at exit). SANITIZE_PYTESTS: the binding, loader and hostile-input tests.
+SANITIZE_PYTESTS ?= tests/python/test_pkm_api.py tests/python/test_chain_api.py tests/python/test_pkm_errors.py \
+                    tests/python/test_batch_threads.py tests/python/test_hostile_inputs.py \
+                    tests/python/test_loader_properties.py tests/python/test_samples_trajectory.py \
+                    tests/python/test_general_pkm.py tests/python/test_fuzz_short.py
+TSAN_PYTESTS     ?= tests/python/test_batch_threads.py
+SAN_SITE = build/sanitize-python/site
+TSAN_SITE = build/tsan-python/site
+
+# $(call stage_site,BUILD_DIR,SITE): the package's Python files, examples and the built _core
+define stage_site
+	rm -rf $(2) && mkdir -p $(2)/seapkm/examples
+	cp -r python/seapkm/. $(2)/seapkm/
+	cp -r examples/models examples/trajectories examples/urdf $(2)/seapkm/examples/
+	cp $(1)/_core*.so $(2)/seapkm/
+endef
+
+test-sanitize: test-sanitize-python test-sanitize-thread
+
+test-sanitize-python: $(VENV)/.deps
+	cmake -S . -B build/sanitize-python -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSEAPKM_SANITIZE=ON -DSEAPKM_BUILD_PYTHON=ON \
+	      -DPython_EXECUTABLE=$(abspath $(PY)) > /dev/null
+	cmake --build build/sanitize-python -j$(JOBS) --target _core
+	$(call stage_site,build/sanitize-python,$(SAN_SITE))
+	LD_PRELOAD=$$($(CXX) -print-file-name=libasan.so) PYTHONPATH=$(abspath $(SAN_SITE)) \
+	ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	    $(PY) -c "import seapkm._core as c; assert '$(SAN_SITE)' in c.__file__, c.__file__; print('sanitized extension:', c.__file__)"
+	LD_PRELOAD=$$($(CXX) -print-file-name=libasan.so) PYTHONPATH=$(abspath $(SAN_SITE)) \
+	ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	    $(PY) -m pytest -q -p no:cacheprovider $(SANITIZE_PYTESTS)
+
+# ThreadSanitizer: the C++ control-loop thread tests (build/tsan) and the batch threads of the
+# extension (build/tsan-python); any report fails the run (TSAN_OPTIONS halt_on_error=1).
+test-sanitize-thread: $(VENV)/.deps
+	cmake -S . -B build/tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSEAPKM_SANITIZE_THREAD=ON -DSEAPKM_BUILD_TESTS=ON \
+	      -DPython_EXECUTABLE=$(abspath $(PY)) > /dev/null
+	cmake --build build/tsan -j$(JOBS) --target seapkm_control_loop_tests
+	TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 build/tsan/seapkm_control_loop_tests
+	cmake -S . -B build/tsan-python -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSEAPKM_SANITIZE_THREAD=ON -DSEAPKM_BUILD_PYTHON=ON \
+	      -DPython_EXECUTABLE=$(abspath $(PY)) > /dev/null
+	cmake --build build/tsan-python -j$(JOBS) --target _core
+	$(call stage_site,build/tsan-python,$(TSAN_SITE))
+	LD_PRELOAD=$$($(CXX) -print-file-name=libtsan.so) PYTHONPATH=$(abspath $(TSAN_SITE)) \
+	TSAN_OPTIONS=halt_on_error=1 $(PY) -m pytest -q -p no:cacheprovider $(TSAN_PYTESTS)
+# ---- end Python extension under sanitizers ----

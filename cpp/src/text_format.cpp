@@ -12,9 +12,7 @@ namespace {
 // Token reader with '#' comments and error messages that name the file and the token number.
 class Tokens {
  public:
-  explicit Tokens(const std::string& path) : path_(path), in_(path) {
-    if (!in_) throw std::runtime_error(path + ": cannot open");
-  }
+  Tokens(std::istream& in, const std::string& name) : path_(name), in_(in) {}
 
   std::string word(const char* what) {
     std::string s;
@@ -71,14 +69,30 @@ class Tokens {
 
  private:
   std::string path_;
-  std::ifstream in_;
+  std::istream& in_;
   long count_ = 0;
 };
+
+std::ifstream open_text(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw std::runtime_error(path + ": cannot open");
+  return f;
+}
 
 }  // namespace
 
 PkmSpec read_model_text(const std::string& path) {
-  Tokens in(path);
+  std::ifstream f = open_text(path);
+  return read_model_text(f, path);
+}
+
+TaskSamples read_task_samples_text(const std::string& path) {
+  std::ifstream f = open_text(path);
+  return read_task_samples_text(f, path);
+}
+
+PkmSpec read_model_text(std::istream& stream, const std::string& name) {
+  Tokens in(stream, name);
   PkmSpec spec;
   in.expect("seapkm_model");
   const int version = in.integer("format version");
@@ -170,8 +184,8 @@ PkmSpec read_model_text(const std::string& path) {
   return spec;
 }
 
-TaskSamples read_task_samples_text(const std::string& path) {
-  Tokens in(path);
+TaskSamples read_task_samples_text(std::istream& stream, const std::string& name) {
+  Tokens in(stream, name);
   in.expect("seapkm_task_samples");
   const int version = in.integer("format version");
   if (version != 1 && version != 2) in.fail("unsupported format version (this library reads 1 and 2)");

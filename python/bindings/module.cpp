@@ -7,6 +7,7 @@ void bind_chain(nb::module_& m);
 void bind_pkm(nb::module_& m);
 void bind_sim(nb::module_& m);
 void bind_csv(nb::module_& m);
+void bind_text(nb::module_& m);  // text_bindings.cpp (fuzzing, tests)
 
 NB_MODULE(_core, m) {
   m.doc() = "seapkm compiled core";
@@ -14,4 +15,5 @@ NB_MODULE(_core, m) {
   bind_pkm(m);
   bind_sim(m);
   bind_csv(m);
+  bind_text(m);
 }

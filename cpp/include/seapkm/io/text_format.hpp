@@ -27,6 +27,7 @@
 // the control loop, never inside it.
 #pragma once
 
+#include <istream>
 #include <string>
 #include <vector>
 
@@ -55,5 +56,9 @@ struct TaskSamples {
 
 PkmSpec read_model_text(const std::string& path);
 TaskSamples read_task_samples_text(const std::string& path);
+// The same from a stream (e.g. a std::istringstream of text received otherwise); name is used in
+// the error messages in place of the file's path.
+PkmSpec read_model_text(std::istream& in, const std::string& name);
+TaskSamples read_task_samples_text(std::istream& in, const std::string& name);
 
 }  // namespace seapkm

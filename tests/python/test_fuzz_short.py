@@ -1,0 +1,43 @@
+"""Short, bounded, deterministic runs of the atheris fuzz harnesses (tests/fuzz/atheris_harness.py;
+docs/reliability.md, "Fuzzing"): every loader and the C++ text readers (through the binding) get a
+fixed number of inputs with a fixed seed, mutated from the examples (tests/fuzz/make_seeds.py).
+A finding (an exception other than the loader's own error, a hang, a crash) fails the test with
+the harness's report; `make fuzz` runs the same harnesses for minutes."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import pytest
+
+pytest.importorskip("atheris")
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+HARNESS = os.path.join(ROOT, "tests", "fuzz", "atheris_harness.py")
+# inputs per harness: a few seconds each on an idle machine
+RUNS = {"model_yaml": 400, "trajectory_yaml": 400, "samples_csv": 200, "text_model": 3000, "text_samples": 3000}
+
+
+@pytest.fixture(scope="module")
+def seeds(tmp_path_factory):
+    out = tmp_path_factory.mktemp("seeds")
+    subprocess.run([sys.executable, os.path.join(ROOT, "tests", "fuzz", "make_seeds.py"), str(out)], check=True)
+    return out
+
+
+@pytest.mark.parametrize("target", list(RUNS))
+def test_short_fuzz_run_finds_nothing(seeds, tmp_path, target):
+    corpus = tmp_path / "corpus"
+    corpus.mkdir()
+    seed_dir = seeds / target
+    assert any(seed_dir.iterdir()), f"no seeds for {target}"
+    env = dict(os.environ, SEAPKM_FUZZ_WORK=str(tmp_path / "work"))
+    cmd = [sys.executable, HARNESS, target, "-seed=1", f"-runs={RUNS[target]}", "-timeout=20", "-rss_limit_mb=2048",
+           "-max_len=16384", f"-artifact_prefix={tmp_path}/", str(corpus), str(seed_dir)]
+    p = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=600)
+    report = p.stderr[-4000:]
+    assert p.returncode == 0, f"{target}: fuzz finding (exit {p.returncode}):\n{report}"
+    assert f"Done {RUNS[target]} runs" in p.stderr, report
+    assert not [f for f in os.listdir(tmp_path) if f.startswith(("crash-", "timeout-", "oom-"))]
