@@ -9,6 +9,48 @@ namespace seapkm {
 
 namespace {
 
+// A token as an error message may show it: printable ASCII, other bytes as \xNN, at most 40
+// characters (a message never carries a file's raw bytes, which need not be text).
+std::string quoted(const std::string& token) {
+  static const char hex[] = "0123456789abcdef";
+  std::string q = "'";
+  for (size_t i = 0; i < token.size(); ++i) {
+    if (q.size() > 40) {
+      q += "...";
+      break;
+    }
+    const unsigned char c = static_cast<unsigned char>(token[i]);
+    if (c >= 0x20 && c < 0x7f && c != '\\') {
+      q += static_cast<char>(c);
+    } else {
+      q += "\\x";
+      q += hex[c >> 4];
+      q += hex[c & 15];
+    }
+  }
+  return q + "'";
+}
+
+// Well-formed UTF-8 (a name ends up in the messages of the model and of Python's errors).
+bool is_utf8(const std::string& s) {
+  size_t i = 0;
+  while (i < s.size()) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    const int more = c < 0x80 ? 0 : (c >> 5) == 6 ? 1 : (c >> 4) == 14 ? 2 : (c >> 3) == 30 ? 3 : -1;
+    if (more < 0 || s.size() - i <= size_t(more)) return false;  // truncated sequence
+    unsigned long cp = more ? (c & (0x3f >> more)) : c;
+    for (int k = 1; k <= more; ++k) {
+      const unsigned char d = static_cast<unsigned char>(s[i + k]);
+      if ((d >> 6) != 2) return false;
+      cp = (cp << 6) | (d & 0x3f);
+    }
+    static const unsigned long least[] = {0, 0x80, 0x800, 0x10000};
+    if (cp < least[more] || cp > 0x10ffff || (cp >= 0xd800 && cp <= 0xdfff)) return false;  // overlong, surrogate
+    i += more + 1;
+  }
+  return true;
+}
+
 // Token reader with '#' comments and error messages that name the file and the token number.
 class Tokens {
  public:
@@ -29,14 +71,14 @@ class Tokens {
 
   void expect(const char* keyword) {
     const std::string s = word(keyword);
-    if (s != keyword) fail(std::string("expected '") + keyword + "', got '" + s + "'");
+    if (s != keyword) fail(std::string("expected '") + keyword + "', got " + quoted(s));
   }
 
   double number(const char* what) {
     const std::string s = word(what);
     char* end = nullptr;
     const double v = std::strtod(s.c_str(), &end);
-    if (end == s.c_str() || *end != '\0') fail(std::string("expected a number (") + what + "), got '" + s + "'");
+    if (end == s.c_str() || *end != '\0') fail(std::string("expected a number (") + what + "), got " + quoted(s));
     return v;
   }
 
@@ -121,6 +163,7 @@ PkmSpec read_model_text(std::istream& stream, const std::string& name) {
   for (LimbSpec& limb : spec.limbs) {
     in.expect("limb");
     limb.name = in.word("limb name");
+    if (!is_utf8(limb.name)) in.fail("limb name " + quoted(limb.name) + " is not UTF-8 text");
     if (version == 1) {
       limb.actuated = in.integer("actuated joint index");
     } else {
@@ -141,7 +184,7 @@ PkmSpec read_model_text(std::istream& stream, const std::string& name) {
       else if (type == "prismatic")
         j.type = JointType::prismatic;
       else
-        in.fail("joint type must be revolute or prismatic, got '" + type + "'");
+        in.fail("joint type must be revolute or prismatic, got " + quoted(type));
       j.axis = in.vec3("joint axis");
       j.point = in.vec3("joint point");
       j.lower = in.number("joint lower limit");
@@ -178,7 +221,7 @@ PkmSpec read_model_text(std::istream& stream, const std::string& name) {
       spec.redundancy.weights.resize(n_w);
       for (double& w : spec.redundancy.weights) w = in.number("weight");
     } else if (rule != "none") {
-      in.fail("redundancy must be none or minimum-norm, got '" + rule + "'");
+      in.fail("redundancy must be none or minimum-norm, got " + quoted(rule));
     }
   }
   return spec;

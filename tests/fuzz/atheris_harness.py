@@ -5,7 +5,7 @@
 TARGET is one of
   model_yaml       seapkm.load_model on the bytes as a model file          may raise ModelError
   trajectory_yaml  seapkm.load_trajectory on the bytes as a trajectory file  may raise TrajectoryError
-                   (in a folder holding samples.csv, which a samples trajectory may name), then
+                   (in a folder holding samples.csv and torso_mocap.csv, which a samples trajectory may name), then
                    evaluated at 8 times
   samples_csv      a samples trajectory whose CSV file is the bytes        may raise TrajectoryError
   text_model       the C++ text model reader and the model's validation, through the binding
@@ -112,7 +112,9 @@ def main() -> None:
         sys.exit(__doc__)
     target = TARGETS[sys.argv[1]]
     with open(SEED_CSV, "rb") as f:  # the file a fuzzed samples trajectory may name
-        _write("samples.csv", b"".join(f.readlines()[:41]))
+        head = b"".join(f.readlines()[:41])
+    _write("samples.csv", head)
+    _write("torso_mocap.csv", head)
 
     def test_one_input(data: bytes) -> None:
         with warnings.catch_warnings():

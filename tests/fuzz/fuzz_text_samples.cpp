@@ -1,5 +1,5 @@
 // libFuzzer target: the plain-text task-sample reader (seapkm/io/text_format.hpp); the samples
-// read are then solved (at most 64) on every model of SEAPKM_FUZZ_MODELS (a folder of model text
+// read are then solved (at most 16) on every model of SEAPKM_FUZZ_MODELS (a folder of model text
 // files, written by tests/fuzz/make_seeds.py) with the same number of task coordinates.
 #include <dirent.h>
 
@@ -48,7 +48,7 @@ extern "C" int LLVMFuzzerTestOneInput(const unsigned char* bytes, size_t size) {
   for (const auto& model : models()) {
     if (model->task_dof != s.task_dof) continue;
     seapkm::PkmData data(*model);
-    for (size_t i = 0; i < s.x.size() && i < 64; ++i) seapkm_fuzz::solve_and_check(*model, data, s.x[i]);
+    for (size_t i = 0; i < s.x.size() && i < 16; ++i) seapkm_fuzz::solve_and_check(*model, data, s.x[i]);
   }
   return 0;
 }

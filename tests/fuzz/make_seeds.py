@@ -5,7 +5,7 @@
 writes OUT_DIR/text_model/*.txt (every example model in the C++ text format, written by
 examples/cpp/export_text.py), OUT_DIR/text_samples/*.txt (12 samples of every example
 trajectory, same format), OUT_DIR/model_yaml/*.yaml, OUT_DIR/trajectory_yaml/*.yaml (the example
-files), OUT_DIR/samples_csv/*.csv (the first rows of the example samples CSV).
+files), OUT_DIR/samples_csv/*.csv (the first rows and columns of the example samples CSV).
 """
 
 from __future__ import annotations
@@ -42,8 +42,13 @@ def main(out: str) -> int:
     for path in sorted(glob.glob(os.path.join(ROOT, "examples", "trajectories", "*.csv"))):
         with open(path, encoding="utf-8") as f:
             rows = f.read().splitlines()[:41]
-        with open(os.path.join(out, "samples_csv", os.path.basename(path)), "w", encoding="utf-8") as f:
+        name = os.path.splitext(os.path.basename(path))[0]
+        with open(os.path.join(out, "samples_csv", name + ".csv"), "w", encoding="utf-8") as f:
             f.write("\n".join(rows) + "\n")
+        for keep in (2, 4):  # fewer task coordinates, fewer rows
+            cut = [",".join(r.split(",")[:keep]) for r in rows[: 4 * keep + 2]]
+            with open(os.path.join(out, "samples_csv", f"{name}_{keep - 1}.csv"), "w", encoding="utf-8") as f:
+                f.write("\n".join(cut) + "\n")
     return 0
 
 

@@ -24,7 +24,8 @@
 // (version 1: no D, always the six coordinates x, y, z, a, b, c).
 //
 // These readers allocate and throw std::runtime_error naming the file and token: call them before
-// the control loop, never inside it.
+// the control loop, never inside it. A message shows a token as printable ASCII (other bytes as
+// \xNN, at most 40 characters); limb names must be UTF-8. They are fuzzed (tests/fuzz).
 #pragma once
 
 #include <istream>
