@@ -4,6 +4,7 @@
 #include "seapkm/model/pkm_topology.hpp"
 
 #include <cmath>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -50,6 +51,23 @@ double line_distance(const Vector3& p1, const Vector3& e1, const Vector3& p2, co
   const Vector3 a = p1 + s * e1, b = p2 + t * e2;
   *midpoint = 0.5 * (a + b);
   return (a - b).norm();
+}
+
+// The platform point a limb's last joints hold in place: the centre of a final spherical joint
+// (three revolute axes through one point) or universal joint (two), where the limb's point of
+// attachment is unique. Empty when the limb ends in a single revolute or a prismatic joint (then
+// only the axis is determined). Tolerance 1e-9 m: the axes of a model are exact to its input.
+std::optional<Vector3> terminal_joint_centre(const std::vector<JointSpec>& joints) {
+  const int n = static_cast<int>(joints.size());
+  if (n < 2 || joints[n - 1].type != JointType::revolute || joints[n - 2].type != JointType::revolute)
+    return std::nullopt;
+  const JointSpec& a = joints[n - 2];
+  const JointSpec& b = joints[n - 1];
+  if (a.axis.normalized().cross(b.axis.normalized()).squaredNorm() < 1e-12) return std::nullopt;  // parallel
+  Vector3 centre;
+  if (!(line_distance(a.point, a.axis.normalized(), b.point, b.axis.normalized(), &centre) <= 1e-9))
+    return std::nullopt;
+  return centre;
 }
 
 UpsGeometry detect_ups(const ChainModel& chain, const Pose& platform_home) {
@@ -135,16 +153,29 @@ PkmModel::PkmModel(const std::vector<LimbSpec>& limb_specs, const PlatformSpec& 
       actuator_joint.push_back(act[i]);
     }
     limb_actuator_begin.push_back(static_cast<int>(actuator_limb.size()));
-    // loop closure: an optional platform attachment point must lie on the last joint's axis at home
+    // loop closure: an optional platform attachment point must be the centre of a final
+    // spherical/universal joint, or lie on the last revolute's axis, at home (docs/formats.md)
     if (spec.attach) {
       const JointSpec& last = limbs.back().joint_specs.back();
       const Vector3 p = platform.home.act(*spec.attach);
-      const double dist = last.type == JointType::revolute ? (p - last.point).cross(last.axis).norm() : 0.0;
-      if (!(dist <= 1e-6)) {
-        std::ostringstream s;
-        s << "the limb does not close at home: attachment point is " << dist
-          << " m from the last joint's axis (tolerance 1e-6 m)";
-        fail(where + ".attach", s.str());
+      if (const std::optional<Vector3> centre = terminal_joint_centre(limbs.back().joint_specs)) {
+        const double dist = (p - *centre).norm();
+        if (!(dist <= 1e-6)) {
+          std::ostringstream s;
+          s << "the limb does not close at home: attachment point is " << dist
+            << " m from the centre of the limb's final spherical/universal joint at [" << (*centre)(0) << ", "
+            << (*centre)(1) << ", " << (*centre)(2) << "] (world; tolerance 1e-6 m)";
+          fail(where + ".attach", s.str());
+        }
+      } else {
+        const double dist =
+            last.type == JointType::revolute ? (p - last.point).cross(last.axis.normalized()).norm() : 0.0;
+        if (!(dist <= 1e-6)) {
+          std::ostringstream s;
+          s << "the limb does not close at home: attachment point is " << dist
+            << " m from the last joint's axis (tolerance 1e-6 m)";
+          fail(where + ".attach", s.str());
+        }
       }
     }
     ups.push_back(detect_ups(limbs.back(), platform.home));

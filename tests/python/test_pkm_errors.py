@@ -206,6 +206,29 @@ def test_model_file_limb_that_does_not_close_at_home(tmp_path):
     assert "limbs[1]" in msg and "close" in msg
 
 
+@pytest.mark.parametrize("axis", [0, 1, 2])
+def test_model_file_platform_shifted_a_tenth_of_a_millimetre(tmp_path, axis):
+    """The platform frame 0.1 mm off along x, y or z: every limb's attachment point then misses
+    its S centre by 0.1 mm (and an axis-only check would pass the limbs whose last axis is along
+    the shift). The first limb is named with the distance."""
+    def mutate(s):
+        s["platform"]["position"][axis] += 1e-4
+
+    msg = load_error(tmp_path, mutate)
+    assert "limbs[0].attach" in msg and "0.0001 m" in msg and "spherical" in msg, msg
+
+
+def test_attach_point_on_the_last_axis_but_off_the_s_centre(tmp_path):
+    """Moved along the last S axis, the point still lies on that axis; it is not the S centre."""
+    def mutate(s):
+        limb = s["limbs"][2]
+        e = np.asarray(limb["joints"][5]["axis"], float)
+        limb["attach"] = (np.asarray(limb["attach"], float) + 0.002 * e / np.linalg.norm(e)).tolist()
+
+    msg = load_error(tmp_path, mutate)
+    assert "limbs[2].attach" in msg and "0.002 m" in msg, msg
+
+
 def test_model_file_missing_platform_mass(tmp_path):
     msg = load_error(tmp_path, lambda s: s["platform"].pop("mass"))
     assert "platform.mass" in msg
