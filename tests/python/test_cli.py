@@ -490,8 +490,9 @@ def test_stale_temporaries_are_cleaned(tmp_path, capsys):
 
 
 def test_installed_package_ships_its_examples(tmp_path):
-    """From an empty folder, the installed command lists and copies the examples it ships with
-    (CMakeLists.txt installs them into the package), and they check out."""
+    """From an empty folder, the installed command (the .venv holds a non-editable install, as
+    `pip install .` makes it) lists and copies the examples it ships with (CMakeLists.txt installs
+    them into the package), they check out, and `seapkm demo` runs there."""
     exe = os.path.join(os.path.dirname(sys.executable), "seapkm")
     if not os.path.exists(exe):
         pytest.skip(f"no seapkm command next to {sys.executable}")
@@ -507,6 +508,11 @@ def test_installed_package_ships_its_examples(tmp_path):
     assert check.returncode == 0 and "trajectory OK" in check.stdout, check.stderr
     again = run("examples", "copy", "mine")
     assert again.returncode == 3 and "exists already" in again.stderr
+    # the demo runs from the same empty folder on the packaged torso example
+    demo = run("demo", "--out", "demo")
+    assert demo.returncode == 0, demo.stderr
+    for name in ("results.csv", "model.yaml", "manifest.json", "report.html", "forces.png"):
+        assert (tmp_path / "demo" / name).is_file(), name
 
 
 def test_long_recording_streams_in_bounded_memory(tmp_path):
