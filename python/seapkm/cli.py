@@ -2,8 +2,9 @@
 
 User mistakes are reported in one line on stderr without a traceback. Exit codes:
 0 success, 1 the computation failed (unreachable pose, limit, singularity), 2 bad input
-(usage, malformed or invalid files), 3 output could not be written, 130 interrupted (Ctrl-C),
-141 the output pipe was closed (`seapkm solve ... | head`).
+(usage, malformed or invalid files), 3 output could not be written, 4 an internal error (a bug:
+one line asking for a report; `seapkm --debug ...` shows the traceback), 130 interrupted
+(Ctrl-C), 141 the output pipe was closed (`seapkm solve ... | head`).
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import textwrap
 
 import numpy as np
 
-EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_OUTPUT = 0, 1, 2, 3
+EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_OUTPUT, EXIT_INTERNAL = 0, 1, 2, 3, 4
 EXIT_BROKEN_PIPE = 128 + 13  # the shell's code for a command ended by SIGPIPE
 
 EPILOG = textwrap.dedent("""\
@@ -30,6 +31,8 @@ EPILOG = textwrap.dedent("""\
       seapkm solve MODEL TRAJ --out DIR --max-condition 1e4   # fail on samples near a singularity
 
     files: docs/formats.md describes the model, trajectory and results formats.
+    exit codes: 0 done, 1 computation failed, 2 bad input, 3 output not written, 4 internal error
+    (a bug: please report it with the command line; --debug shows the traceback).
     """)
 
 
@@ -158,9 +161,9 @@ def cmd_solve(args) -> int:
         raise UserError(f"{path}: cannot write ({e.strerror})", EXIT_OUTPUT) from None
     # end to end: reading the files, evaluating the trajectory, solving, writing every file
     end_to_end = (time.perf_counter() - start) / max(results.n_samples, 1)
-    from seapkm.plausibility import model_warnings, result_warnings
+    from seapkm.plausibility import model_warnings, result_warnings, trajectory_warnings
 
-    warnings_found = model_warnings(model) + result_warnings(model, results)
+    warnings_found = model_warnings(model) + trajectory_warnings(traj) + result_warnings(model, results)
     for w in warnings_found:
         print(f"seapkm solve: warning: {w}", file=sys.stderr)
     if args.json:
@@ -257,8 +260,14 @@ def cmd_check(args) -> int:
             info["trajectory"].update(ok=False, error=str(e), time=e.time)
             code = EXIT_FAILED
         else:
+            from seapkm.plausibility import model_warnings, result_warnings, trajectory_warnings
+
+            found = model_warnings(model) + trajectory_warnings(traj) + result_warnings(model, results)
             lines += _check_lines(model, results)
-            lines.append("trajectory OK: reachable, within limits, conditioning below the threshold")
+            lines += [f"  warning: {w}" for w in found]
+            lines.append("trajectory OK: reachable, within limits, conditioning below the threshold"
+                         + (f" ({len(found)} plausibility warning(s) above)" if found else ""))
+            info["trajectory"]["warnings"] = found
             info["trajectory"].update(
                 ok=True, actuators=_actuators_json(model, results),
                 limbs=[{"name": n, "worst_condition": _num(results.limb_condition[:, l].max())}
@@ -431,6 +440,8 @@ def build_parser() -> argparse.ArgumentParser:
         epilog=EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
+    p.add_argument("--debug", action="store_true",
+                   help="on an internal error (exit 4) show the Python traceback (also accepted after COMMAND)")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
 
     def solver_flags(sp):
@@ -451,8 +462,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("trajectory")
     s.add_argument("--out", required=True, metavar="DIR")
     s.add_argument("--strict", action="store_true",
-                   help="plausibility warnings (stroke, force limit, condition above 1e4, millimetre models) are "
-                        "errors (exit 1)")
+                   help="plausibility warnings (stroke, force limit, condition above 1e4, millimetre models, "
+                        "motion near the Nyquist limit, jumping samples; docs/reliability.md) are errors (exit 1)")
     solver_flags(s)
     output_flags(s)
     s.set_defaults(func=cmd_solve)
@@ -551,6 +562,9 @@ def build_parser() -> argparse.ArgumentParser:
     from seapkm.design_run import add_design_parser  # `seapkm design`: SEA design studies (docs/design.md)
 
     add_design_parser(sub)
+    for sp in sub.choices.values():  # `seapkm solve ... --debug` as well as `seapkm --debug solve ...`
+        sp.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                        help="on an internal error (exit 4) show the Python traceback")
     return p
 
 
@@ -588,6 +602,34 @@ def main(argv=None) -> int:
         # the reader went away (`seapkm solve ... | head`): stop quietly, as a SIGPIPE would
         _silence_stdout()
         return EXIT_BROKEN_PIPE
+    except Exception as e:  # noqa: BLE001 - a bug: one line (the traceback with --debug), exit 4
+        if getattr(args, "debug", False):
+            import traceback
+
+            traceback.print_exc(file=sys.stderr)
+        print(internal_error_line(args.command, e, sys.argv[1:] if argv is None else argv), file=sys.stderr)
+        return EXIT_INTERNAL
+
+
+def internal_error_line(command: str, error: BaseException, argv) -> str:
+    """One line for an unexpected exception: what failed (the innermost seapkm function, else the
+    innermost frame), a request for a bug report with the command line, the type and message."""
+    import shlex
+    import traceback
+
+    frames = traceback.extract_tb(error.__traceback__)
+    ours = [f for f in frames if f"{os.sep}seapkm{os.sep}" in f.filename] or frames
+    where = ""
+    if ours:
+        f = ours[-1]
+        where = f" in {os.path.basename(f.filename)}:{f.lineno} ({f.name})"
+    message = " ".join(str(error).split())  # one line whatever the message
+    if len(message) > 300:
+        message = message[:297] + "..."
+    cmd = " ".join(shlex.quote(str(a)) for a in ["seapkm", *argv])
+    return (f"seapkm {command}: internal error{where}: {type(error).__name__}"
+            f"{': ' + message if message else ''} -- please report this bug with the command line ({cmd}); "
+            "--debug shows the traceback")
 
 
 def _silence_stdout() -> None:

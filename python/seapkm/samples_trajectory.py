@@ -136,6 +136,8 @@ class SamplesTrajectory(Trajectory):
         if self.duration > span + 1e-12:
             fail("duration", f"{self.duration:g} s is longer than the sampled data ({span:g} s)")
         self.t0 = float(t[0])
+        # the data as given, for the plausibility checks (seapkm.plausibility: spectrum, jumps)
+        self.sample_times, self.sample_values, self.names, self.source = t, x, names, source
         if smoothing is not None and cutoff is not None:
             fail("cutoff", "give either smoothing or cutoff, not both")
         self.cutoff = None if cutoff is None else as_number(cutoff, "cutoff", positive=True)
