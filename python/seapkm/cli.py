@@ -86,6 +86,17 @@ def _prepare_out_dir(path: str) -> str:
     return path
 
 
+def _check_out_parent(path: str) -> None:
+    """Fail early (exit 3) when --out's parent folder cannot be made."""
+    parent = os.path.dirname(os.path.abspath(path))
+    try:
+        os.makedirs(parent, exist_ok=True)
+    except OSError as e:
+        raise UserError(f"--out {path}: cannot create the results folder ({e.strerror})", EXIT_OUTPUT) from None
+    if os.path.lexists(path) and not os.path.isdir(path):
+        raise UserError(f"--out {path}: exists and is not a folder", EXIT_OUTPUT)
+
+
 def solve_with_progress(model, traj, options, label="solving", quiet=False):
     """Solve in chunks so a progress bar can be shown on a terminal (one C++ call per chunk)."""
     from seapkm.solve import Results, Solver
@@ -131,17 +142,58 @@ def _rows_json(rows) -> list:
     return [{"label": label, "value": _num(value), "unit": unit} for label, value, unit in rows]
 
 
+RESULT_FILES = {"csv": "results.csv", "parquet": "results.parquet"}
+# the files of a solve folder: an old folder's copies are not carried into a new one
+SOLVE_OUTPUTS = ("results.csv", "results.parquet", "model.yaml", "actuators.csv")
+
+
+def _output_folder(path: str, outputs=()):
+    """io_utils.output_folder with its OSError as the one-line exit-3 error."""
+    import contextlib
+
+    from seapkm.io_utils import output_folder
+
+    @contextlib.contextmanager
+    def folder():
+        cm = output_folder(path, outputs)
+        try:
+            stage = cm.__enter__()
+        except OSError as e:
+            raise UserError(f"--out {path}: cannot create the results folder ({e.strerror})", EXIT_OUTPUT) from None
+        try:
+            yield stage
+        except BaseException:
+            if not cm.__exit__(*sys.exc_info()):
+                raise
+        else:
+            try:
+                cm.__exit__(None, None, None)
+            except OSError as e:
+                raise UserError(f"--out {path}: cannot put the results folder in place ({e.strerror})",
+                                EXIT_OUTPUT) from None
+
+    return folder()
+
+
 def cmd_solve(args) -> int:
     from seapkm.io_utils import write_actuator_table, write_manifest
 
     import time
 
-    from seapkm.solve import solve_to_csv
+    from seapkm.solve import solve_to_file
 
     start = time.perf_counter()
     model, traj = _load(args.model, args.trajectory)
-    out = _prepare_out_dir(args.out)
-    path = os.path.join(out, "results.csv")
+    if args.format == "parquet":
+        from seapkm.solve import require_pyarrow
+
+        try:
+            require_pyarrow("--format parquet")
+        except ImportError as e:
+            raise UserError(str(e)) from None
+    options = _options(args)
+    name = RESULT_FILES[args.format]
+    path = os.path.join(args.out, name)
     show = not (args.quiet or args.json) and sys.stderr.isatty()
 
     def progress(done, total):
@@ -151,14 +203,18 @@ def cmd_solve(args) -> int:
                 sys.stderr.write("\n")
             sys.stderr.flush()
 
-    try:
-        # streamed: one chunk in memory at a time, results.csv complete or absent
-        results = solve_to_csv(model, traj, path, _options(args), progress=progress)
-        model.save(os.path.join(out, "model.yaml"))  # so that `seapkm report DIR` needs nothing else
-        write_actuator_table(model, os.path.join(out, "actuators.csv"))
-        write_manifest(out, ["results.csv", "model.yaml", "actuators.csv"])  # last: the files are one set
-    except OSError as e:
-        raise UserError(f"{path}: cannot write ({e.strerror})", EXIT_OUTPUT) from None
+    # the whole folder is written under a temporary name and swapped into place at the end: a kill
+    # at any point leaves the old complete folder or the new one (io_utils.output_folder)
+    with _output_folder(args.out, SOLVE_OUTPUTS) as out:
+        try:
+            # streamed: one chunk in memory at a time
+            results = solve_to_file(model, traj, os.path.join(out, name), options, progress=progress,
+                                    format=args.format)
+            model.save(os.path.join(out, "model.yaml"))  # so that `seapkm report DIR` needs nothing else
+            write_actuator_table(model, os.path.join(out, "actuators.csv"))
+            write_manifest(out, [name, "model.yaml", "actuators.csv"])  # last: the files are one set
+        except OSError as e:
+            raise UserError(f"{path}: cannot write ({e.strerror})", EXIT_OUTPUT) from None
     # end to end: reading the files, evaluating the trajectory, solving, writing every file
     end_to_end = (time.perf_counter() - start) / max(results.n_samples, 1)
     from seapkm.plausibility import model_warnings, result_warnings, trajectory_warnings
@@ -167,7 +223,8 @@ def cmd_solve(args) -> int:
     for w in warnings_found:
         print(f"seapkm solve: warning: {w}", file=sys.stderr)
     if args.json:
-        _print_json({"command": "solve", "results": path, "model": os.path.join(out, "model.yaml"),
+        _print_json({"command": "solve", "results": path, "model": os.path.join(args.out, "model.yaml"),
+                     "format": args.format,
                      "samples": results.n_samples, "seconds_per_sample": results.seconds_per_sample,
                      "seconds_per_sample_end_to_end": end_to_end, "warnings": warnings_found,
                      "task": list(model.task), "summary": _rows_json(summary_rows(results)),
@@ -175,7 +232,7 @@ def cmd_solve(args) -> int:
     elif not args.quiet:
         print(f"wrote {path}: {results.n_samples} samples, {results.seconds_per_sample * 1e6:.1f} us per sample "
               f"in the solver (all threads), {end_to_end * 1e6:.1f} us per sample end to end (files, trajectory, "
-              "solver, results.csv)")
+              f"solver, {name})")
         print_summary(results)
     if warnings_found and args.strict:
         print(f"seapkm solve: error: {len(warnings_found)} plausibility warning(s) and --strict", file=sys.stderr)
@@ -370,7 +427,7 @@ def cmd_simulate(args) -> int:
             controller, hold = HardwareController(law, seed=args.seed, **hardware), True
     except ValueError as e:
         raise UserError(str(e)) from None
-    out = _prepare_out_dir(args.out)
+    _check_out_parent(args.out)  # before a long simulation
     try:
         sim = simulate(model, traj, controller, plant_model=plant, duration=args.duration, offset=args.offset,
                        rtol=args.rtol, atol=args.atol, rate=args.rate, gains=gains, integrator=args.integrator,
@@ -380,13 +437,14 @@ def cmd_simulate(args) -> int:
         return EXIT_FAILED
     except ValueError as e:  # e.g. an output rate that does not divide the control rate (rk4)
         raise UserError(str(e)) from None
-    path = os.path.join(out, "tracking.csv")
-    try:
-        sim.to_csv(path)
-        model.save(os.path.join(out, "model.yaml"))  # so that `seapkm report DIR` can draw the simulation
-        write_manifest(out, ["tracking.csv", "model.yaml"])
-    except OSError as e:
-        raise UserError(f"{path}: cannot write ({e.strerror})", EXIT_OUTPUT) from None
+    path = os.path.join(args.out, "tracking.csv")
+    with _output_folder(args.out, ("tracking.csv", "model.yaml")) as out:  # swapped into place whole
+        try:
+            sim.to_csv(os.path.join(out, "tracking.csv"))
+            model.save(os.path.join(out, "model.yaml"))  # so that `seapkm report DIR` can draw the simulation
+            write_manifest(out, ["tracking.csv", "model.yaml"])
+        except OSError as e:
+            raise UserError(f"{path}: cannot write ({e.strerror})", EXIT_OUTPUT) from None
     if args.json:
         _print_json({"command": "simulate", "tracking": path, "model": os.path.join(out, "model.yaml"),
                      "samples": len(sim.t), "duration": _num(sim.t[-1] - sim.t[0]), "controller": sim.controller,
@@ -455,12 +513,18 @@ def build_parser() -> argparse.ArgumentParser:
         g.add_argument("--json", action="store_true", help="print a machine-readable JSON summary instead of text")
 
     s = sub.add_parser("solve", help="solve a model along a trajectory and write results.csv",
-                       description="Solve MODEL along TRAJ; write DIR/results.csv (docs/formats.md).",
+                       description="Solve MODEL along TRAJ; write DIR/results.csv or DIR/results.parquet, "
+                       "model.yaml, actuators.csv and manifest.json (docs/formats.md).",
                        epilog="example: seapkm solve examples/models/recupera_torso.yaml "
                               "examples/trajectories/torso_rehab.yaml --out out/rehab")
     s.add_argument("model")
     s.add_argument("trajectory")
-    s.add_argument("--out", required=True, metavar="DIR")
+    s.add_argument("--out", required=True, metavar="DIR",
+                   help="the results folder: written whole under a temporary name beside it, then swapped into "
+                        "place (other files in it are kept)")
+    s.add_argument("--format", choices=list(RESULT_FILES), default="csv",
+                   help="results.csv (default) or results.parquet (the same columns, float64; needs pyarrow: "
+                        "pip install 'seapkm[parquet]'); both streamed chunk by chunk")
     s.add_argument("--strict", action="store_true",
                    help="plausibility warnings (stroke, force limit, condition above 1e4, millimetre models, "
                         "motion near the Nyquist limit, jumping samples; docs/reliability.md) are errors (exit 1)")

@@ -17,7 +17,8 @@ from seapkm.io_utils import atomic_write_text, atomic_writer
 from seapkm.pkm import Pkm
 from seapkm.trajectory import Trajectory
 
-__all__ = ["Solver", "Results", "ResultsSummary", "SolveError", "solve", "solve_to_csv", "SolverOptions"]
+__all__ = ["Solver", "Results", "ResultsSummary", "SolveError", "solve", "solve_to_csv", "solve_to_parquet",
+           "solve_to_file", "read_results_columns", "SolverOptions"]
 
 
 class SolveError(ValueError):
@@ -275,12 +276,80 @@ class ResultsSummary:
 _SUMMARY_KEYS = ACTUATOR_FIELDS + ("limb_condition", "actuation_condition")
 
 
+FORMATS = ("csv", "parquet")
+
+
+def require_pyarrow(what: str = "the Parquet output"):
+    """pyarrow and pyarrow.parquet, or an ImportError saying how to install them."""
+    try:
+        import pyarrow
+        import pyarrow.parquet
+    except ImportError:
+        raise ImportError(f"{what} needs pyarrow, an optional dependency: pip install 'seapkm[parquet]' "
+                          "(or pip install pyarrow)") from None
+    return pyarrow, pyarrow.parquet
+
+
+class _CsvSink:
+    """results.csv: the header, then each chunk's rows as "%.17g" writes them."""
+
+    def __init__(self, f):
+        self.f = f
+        self.header = False
+
+    def write(self, cols: dict) -> None:
+        if not self.header:
+            self.f.write(",".join(cols.keys()) + "\n")
+            self.header = True
+        self.f.write(format_csv_rows(np.column_stack(list(cols.values()))))
+
+    def close(self) -> None:
+        pass
+
+
+class _ParquetSink:
+    """results.parquet: the same columns as results.csv, float64, one row group per chunk (so a
+    reader, like the writer, needs one chunk in memory at a time)."""
+
+    def __init__(self, f):
+        self.pa, self.pq = require_pyarrow()
+        self.f = f
+        self.writer = None
+
+    def write(self, cols: dict) -> None:
+        table = self.pa.table({k: np.ascontiguousarray(v, dtype=np.float64) for k, v in cols.items()})
+        if self.writer is None:
+            self.writer = self.pq.ParquetWriter(self.f, table.schema, compression="zstd")
+        self.writer.write_table(table)
+
+    def close(self) -> None:
+        if self.writer is not None:
+            self.writer.close()  # the footer: without it the file is unreadable
+
+
 def solve_to_csv(model: Pkm, trajectory: Trajectory, path: str, options=None, chunk: int = 20_000,
                  threads: int | None = None, progress=None) -> ResultsSummary:
     """Solve chunk by chunk and stream results.csv (columns as Results.columns) to a temporary file
     renamed to path at the end: memory stays at one chunk however long the trajectory (up to
     Trajectory.MAX_STREAMED_SAMPLES), and the file is complete or absent. progress(done, total) is
     called after each chunk. Raises SolveError naming the first failing sample (nothing written)."""
+    return solve_to_file(model, trajectory, path, options, chunk, threads, progress, "csv")
+
+
+def solve_to_parquet(model: Pkm, trajectory: Trajectory, path: str, options=None, chunk: int = 20_000,
+                     threads: int | None = None, progress=None) -> ResultsSummary:
+    """As solve_to_csv, writing results.parquet (the same columns and values, float64; needs
+    pyarrow: ImportError naming the extra otherwise)."""
+    return solve_to_file(model, trajectory, path, options, chunk, threads, progress, "parquet")
+
+
+def solve_to_file(model: Pkm, trajectory: Trajectory, path: str, options=None, chunk: int = 20_000,
+                  threads: int | None = None, progress=None, format: str = "csv") -> ResultsSummary:
+    """The streamed solve of solve_to_csv / solve_to_parquet (format "csv" or "parquet")."""
+    if format not in FORMATS:
+        raise ValueError(f"format: expected one of {', '.join(FORMATS)}, got {format!r}")
+    if format == "parquet":
+        require_pyarrow()  # before any work
     try:
         trajectory.check_model(model.task)
         n = trajectory.sample_count(trajectory.MAX_STREAMED_SAMPLES)
@@ -289,8 +358,8 @@ def solve_to_csv(model: Pkm, trajectory: Trajectory, path: str, options=None, ch
     solver = Solver(model, options)
     extrema = {k: [] for k in _SUMMARY_KEYS}
     solve_seconds = 0.0
-    with atomic_writer(path) as f:
-        header_written = False
+    with atomic_writer(path, "w" if format == "csv" else "wb") as f:
+        sink = _CsvSink(f) if format == "csv" else _ParquetSink(f)
         for lo in range(0, n, chunk):
             hi = min(lo + chunk, n)
             t = np.arange(lo, hi) / trajectory.rate
@@ -309,17 +378,26 @@ def solve_to_csv(model: Pkm, trajectory: Trajectory, path: str, options=None, ch
                 raise SolveError(re.sub(r"^sample \d+", f"sample {i}", str(e)), index=i, time=e.time) from None
             solve_seconds += time.perf_counter() - start
             arrays = {k: v for k, v in out.items() if k not in ("failed_index", "message")}
-            part = Results(model, t, x, arrays, 0.0)
-            cols = part.columns()
-            if not header_written:
-                f.write(",".join(cols.keys()) + "\n")
-                header_written = True
-            f.write(format_csv_rows(np.column_stack(list(cols.values()))))
+            sink.write(Results(model, t, x, arrays, 0.0).columns())
             for k in _SUMMARY_KEYS:
                 a = np.asarray(arrays[k]).reshape(hi - lo, -1)
                 extrema[k] += [a.min(axis=0), a.max(axis=0)]
             if progress is not None:
                 progress(hi, n)
+        sink.close()
     stacked = {k: np.array(v) for k, v in extrema.items()}
     stacked["actuation_condition"] = stacked["actuation_condition"].reshape(-1)
     return ResultsSummary(model, n, [0.0, (n - 1) / trajectory.rate], stacked, solve_seconds / max(n, 1))
+
+
+def read_results_columns(path: str) -> dict[str, np.ndarray]:
+    """The columns of a results.csv or results.parquet by name (float64 arrays), for readers that
+    take either (seapkm report)."""
+    if str(path).endswith(".parquet"):
+        _, pq = require_pyarrow("reading results.parquet")
+        table = pq.read_table(path)
+        return {name: table.column(name).to_numpy().astype(np.float64, copy=False) for name in table.column_names}
+    with open(path, encoding="utf-8") as f:
+        header = f.readline().strip().split(",")
+        data = np.loadtxt(f, delimiter=",", ndmin=2)
+    return {name: data[:, k] for k, name in enumerate(header)}
