@@ -84,44 +84,90 @@ def find_examples() -> str | None:
     return None
 
 
-# the demo's controller comparison: a short horizon (the feed-forward laws alone are open-loop
-# unstable), the feedback laws against a 5 % mass error and an initial offset
-COMPARISON_SECONDS = 1.5
+# the demo's controller comparison (docs/simulation.md, "The demo's controller comparison"): the
+# feedback laws against a 5 % mass error and an initial offset, with and without sensor noise (the
+# values of tests/python/test_planar_control.py, seeded); the feed-forward laws on the exact model
+# (open loop, so a longer run only shows them drifting off) and the rigid one also under the errors.
+# Seconds per example: the planar 3-RRR 3 s (the horizon of its tests), the others 1.5 s.
+COMPARISON_SECONDS = {"planar-3rrr": 3.0}
+DEFAULT_COMPARISON_SECONDS = 1.5
+COMPARISON_RATE = 200.0  # output samples per second of the runs (the control rate is 1 kHz)
 MASS_SCALE = 1.05
 OFFSET = (0.002, -0.001, 0.001, 0.01, -0.01, 0.005)
+NOISE = 2e-6  # m and rad, on the task coordinates (the link side)
+MOTOR_NOISE = 1e-5  # m or rad, on the motor coordinates
+NOISE_SEED = 11
+POLE = 30.0  # the flatness law's poles (1/s) and the PD law's bandwidth (rad/s), their defaults
 
 
-def controller_comparison(model, traj, png_path: str):
-    """Simulate the four controllers and plot their tracking errors (png_path); returns the
-    report card of interactive plots of the same runs (seapkm.report.tracking_card)."""
-    from seapkm.report import tracking_card
-    from seapkm.simulate import plot_tracking, scaled_model, simulate
+def comparison_runs(model, traj, seconds: float = DEFAULT_COMPARISON_SECONDS):
+    """The runs of the controller comparison: (runs label -> Simulation, styles label -> (colour,
+    dashed)); labels "law (conditions)"."""
+    from seapkm.controllers import Reference, make_controller
+    from seapkm.hardware import HardwareController
+    from seapkm.simulate import scaled_model, simulate
 
     plant = scaled_model(model, MASS_SCALE)
     offset = [OFFSET["xyzabc".index(n)] for n in model.task]
+    kw = dict(duration=seconds, rate=COMPARISON_RATE)
+    errors = dict(plant_model=plant, offset=offset, **kw)
+
+    def noisy(law, **gains):
+        hw = HardwareController(make_controller(law, Reference(model, traj), **gains), noise=NOISE,
+                                motor_noise=MOTOR_NOISE, seed=NOISE_SEED)
+        return simulate(model, traj, hw, hold=True, **errors)
+
+    flat, pd = {"pole": POLE}, {"bandwidth": POLE}
+    mass = f"{100 * (MASS_SCALE - 1):g} % mass error"
+    # label -> (run, colour, dashed): a law's runs in its colour, lighter or dashed with more errors
     runs = {
-        "sea-feedforward (exact model)": simulate(model, traj, "sea-feedforward", duration=COMPARISON_SECONDS,
-                                                  rate=100),
-        "rigid-feedforward (exact model)": simulate(model, traj, "rigid-feedforward", duration=COMPARISON_SECONDS,
-                                                    rate=100),
-        "pd (5 % mass error, offset)": simulate(model, traj, "pd", plant_model=plant, offset=offset,
-                                                duration=COMPARISON_SECONDS, rate=100),
-        "flatness (5 % mass error, offset)": simulate(model, traj, "flatness", plant_model=plant, offset=offset,
-                                                      duration=COMPARISON_SECONDS, rate=100),
+        "sea-feedforward (exact model)": (simulate(model, traj, "sea-feedforward", **kw), "#444444", False),
+        "rigid-feedforward (exact model)": (simulate(model, traj, "rigid-feedforward", **kw), "#d1495b", False),
+        f"rigid-feedforward ({mass}, offset)": (simulate(model, traj, "rigid-feedforward", **errors), "#d1495b", True),
+        "flatness (exact model, offset)": (simulate(model, traj, "flatness", offset=offset, gains=flat, **kw),
+                                           "#7fb8ec", False),
+        f"flatness ({mass}, offset)": (simulate(model, traj, "flatness", gains=flat, **errors), "#0b6bcb", False),
+        f"flatness ({mass}, offset, noise)": (noisy("flatness", **flat), "#0b6bcb", True),
+        f"pd ({mass}, offset)": (simulate(model, traj, "pd", gains=pd, **errors), "#2a9d8f", False),
+        f"pd ({mass}, offset, noise)": (noisy("pd", **pd), "#2a9d8f", True),
     }
-    plot_tracking(runs, png_path, title=f"platform tracking error, first {COMPARISON_SECONDS:g} s")
+    return {k: v[0] for k, v in runs.items()}, {k: (v[1], v[2]) for k, v in runs.items()}
+
+
+def controller_comparison(model, traj, png_path: str, example: str = "torso"):
+    """Simulate the controllers (:func:`comparison_runs`), plot their tracking errors (png_path)
+    and print their figures; returns the report card (seapkm.report.tracking_card: interactive
+    plots and the table of peak, late error, decay rate and peak motor force per run)."""
+    from seapkm.report import LATE_FRACTION, run_metrics, tracking_card
+    from seapkm.simulate import plot_tracking
+
+    seconds = COMPARISON_SECONDS.get(example, DEFAULT_COMPARISON_SECONDS)
+    runs, styles = comparison_runs(model, traj, seconds)
+    plot_tracking(runs, png_path, title=f"platform tracking error, {seconds:g} s")
+    late = f"last {100 * LATE_FRACTION:g} %"
     for label, sim in runs.items():
-        # the peak includes the initial offset of the feedback runs; the last half shows what each
-        # law settles to
-        late = sim.pos_err[len(sim.pos_err) // 2:]
-        print(f"  {label:<36} max position error {sim.pos_err.max():.3g} m (last half {late.max():.3g} m), "
-              f"orientation {sim.rot_err.max():.3g} rad")
-    caption = ("Closed-loop simulation of the SEA-driven platform (seapkm simulate), the first "
-               f"{COMPARISON_SECONDS:g} s: the feed-forward laws alone are open-loop unstable, so a longer run "
-               "only shows them drifting off. With the exact model and initial state, the SEA feed-forward tracks "
-               "to integrator tolerance while the rigid feed-forward, which ignores the springs, lags and "
-               "oscillates; the feedback laws recover from a 5 % mass error and an initial offset.")
-    return tracking_card(runs, "Controllers: tracking error", caption, task=model.task)
+        m = run_metrics(sim, model.actuated_types)
+        rate = m["decay"]["rate"]
+        lost = f", lost at {m['lost_at']:.3g} s" if m["lost_at"] is not None else ""
+        print(f"  {label:<42} position error peak {m['peak_pos']:.3g} m, {late} {m['late_pos']:.3g} m"
+              + (f", decay {rate:.3g} 1/s" if rate == rate else "")
+              + ", peak |tau| " + ", ".join(f"{v:.3g}" for v in m["peak_tau"].values()) + lost)
+    mass = f"{100 * (MASS_SCALE - 1):g} %"
+    caption = (f"Closed-loop simulation of the SEA-driven platform (seapkm simulate, C++ RK4 at 1 kHz), {seconds:g} s. "
+               "Feed-forward on the exact model from the exact start: the SEA feed-forward tracks to integrator "
+               "tolerance, the rigid feed-forward (springs ignored) oscillates off the track, and with the errors "
+               f"below it is lost sooner. Feedback (flatness with poles at −{POLE:g} 1/s and integral action, PD at "
+               f"{POLE:g} rad/s): the plant's masses {mass} above the controllers' model, an initial offset, and "
+               f"(dashed) seeded sensor noise of {NOISE * 1e6:g} µm or µrad on the task coordinates and "
+               f"{MOTOR_NOISE * 1e6:g} µm or µrad on the motors. Peak and late error: the largest position error "
+               f"|r − r_d| over the run and over its {late}; late angle error: the same for the orientation. "
+               "Decay rate σ: the pole at which the flatness law's designed error response, (s + σ)^5 from the "
+               "same offset, falls as this run's error envelope does, fitted while the envelope falls from the "
+               "integral action's overshoot to twice the late error (on the exact model: the designed λ); "
+               "— where the late error is too close to the start to fit a fall. Peak |τ|: the largest motor "
+               f"force at the {COMPARISON_RATE:g} Hz output samples.")
+    return tracking_card(runs, "Controllers: tracking error", caption, model=model, styles=styles,
+                         designed_rate=POLE)
 
 
 def run_demo(out_dir: str, compare_controllers: bool = True, example: str = "torso") -> int:
@@ -159,9 +205,9 @@ def run_demo(out_dir: str, compare_controllers: bool = True, example: str = "tor
         write_manifest(out, ["results.csv", "model.yaml"])
         cards, extra_paths = [], []
         if compare_controllers:
-            print("simulating the SEA-driven platform under four controllers ...", flush=True)
+            print("simulating the SEA-driven platform under the controllers ...", flush=True)
             png = os.path.join(out, "tracking.png")
-            cards.append(controller_comparison(model, traj, png))
+            cards.append(controller_comparison(model, traj, png, example))
             extra_paths.append(png)
         print("writing the plots and report.html ...", flush=True)
         table = read_results(csv_path, model)

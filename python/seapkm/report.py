@@ -35,7 +35,8 @@ from seapkm.pkm import TASK_NAMES, rpy_matrix
 
 __all__ = ["ResultsTable", "read_results", "report_from_folder", "write_report", "platform_poses",
            "animation_geometry", "limb_joint_values", "limb_chains", "TrackingTable", "read_tracking",
-           "write_simulation_report"]
+           "write_simulation_report", "tracking_card", "decay_rate", "run_metrics",
+           "late_mask", "error_envelope", "designed_response"]
 
 _ASSETS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "assets")
 _PER_ACTUATOR = ("theta", "dtheta", "d2theta", "u", "du", "d2u", "qm", "dqm", "d2qm", "tau")
@@ -133,7 +134,24 @@ def has_leg_lengths(model) -> bool:
 
 
 def read_results(path: str, model=None) -> ResultsTable:
-    """Read a results.csv (header line of column names, then one line per sample)."""
+    """Read a results.csv (header line of column names, then one line per sample) or a
+    results.parquet (the same columns; needs pyarrow)."""
+    if str(path).endswith(".parquet"):
+        from seapkm.solve import read_results_columns
+
+        try:
+            columns = read_results_columns(path)
+        except ImportError as e:
+            raise ValueError(f"{path}: {e}") from None
+        except Exception as e:  # pyarrow's errors of a damaged file
+            raise ValueError(f"{path}: not a results table ({type(e).__name__}: {e})") from None
+        n = min((len(v) for v in columns.values()), default=0)
+        if n < 2:
+            raise ValueError(f"{path}: expected at least 2 samples, got {n}")
+        for k, v in enumerate(columns.values()):
+            if not np.all(np.isfinite(v)):
+                raise ValueError(f"{path}: non-finite value in sample {int(np.argwhere(~np.isfinite(v))[0][0])}")
+        return ResultsTable(columns, model, path)
     try:
         with open(path, encoding="utf-8") as f:
             header = f.readline().strip()
@@ -657,27 +675,194 @@ def render_html(data: dict, extra_sections: str = "") -> str:
                 .replace("/*__SCRIPT__*/", _asset("report.js")))
 
 
-def tracking_card(runs: dict, title: str, caption: str = "", task=None) -> dict:
+# the controller comparison (docs/simulation.md, "The demo's controller comparison"): the late
+# error is the maximum over the last LATE_FRACTION of a run's time; the decay rate is fitted while
+# the error envelope falls to DECAY_FLOOR times the late error, over at least DECAY_MIN_FALL
+LATE_FRACTION = 0.5
+DECAY_FLOOR = 2.0
+DECAY_MIN_FALL = 2.0
+
+
+def late_mask(t) -> np.ndarray:
+    """The samples of the last LATE_FRACTION of the run's time (t >= t_0 + (1 - f) (t_N - t_0))."""
+    t = np.asarray(t, float)
+    return t >= t[0] + (1.0 - LATE_FRACTION) * (t[-1] - t[0]) - 1e-12
+
+
+def error_envelope(e) -> np.ndarray:
+    """The running maximum from the right, max_{s >= t} e(s): the envelope an error stays under
+    from each time on (oscillations and noise do not make it rise again)."""
+    e = np.asarray(e, float)
+    return np.maximum.accumulate(e[::-1])[::-1]
+
+
+def designed_response(order: int = 5, integral: bool = True, s_max: float = 60.0, n: int = 6001):
+    """The designed error response of the flatness law at unit pole, from a unit position offset:
+    the solution of (d/ds + 1)^order w = 0 with, with integral action, w the integral of the error
+    (w = 0, w' = 1, higher derivatives 0) and the error e = w'; without, w = e (e = 1, derivatives
+    0). Returns (s (n,), |e(s)| (n,)) on 0 .. s_max; at a pole lambda the response is e(lambda t)."""
+    from math import comb
+
+    from scipy.linalg import expm
+
+    A = np.zeros((order, order))
+    A[:-1, 1:] = np.eye(order - 1)
+    A[-1] = [-comb(order, j) for j in range(order)]  # the companion matrix of (s + 1)^order
+    k = 1 if integral else 0
+    s = np.linspace(0.0, s_max, n)
+    step = expm(A * (s[1] - s[0]))
+    x = np.zeros(order)
+    x[k] = 1.0
+    e = np.empty(n)
+    for i in range(n):
+        e[i] = x[k]
+        x = step @ x
+    return s, np.abs(e)
+
+
+_DESIGNED = {}
+
+
+def decay_rate(t, magnitude, order: int = 5, integral: bool = True, floor: float | None = None) -> dict:
+    """The decay rate sigma (1/s) achieved by a tracking error, from its envelope, on the scale of
+    the flatness law's designed poles (docs/simulation.md, "The demo's controller comparison").
+
+    magnitude (N,): the error |r - r_d| at the times t. Its envelope E(t) (:func:`error_envelope`)
+    is compared with the envelope H of the designed response (:func:`designed_response`: the
+    closed loop (s + sigma)^order from the same offset, E(t) = E(t_0) H(sigma (t - t_0)) on the
+    exact model). Every envelope value in the window, below H's last plateau (the integral action's
+    overshoot) and above DECAY_FLOOR x floor (default floor: the error's maximum over the last
+    LATE_FRACTION of the run), is mapped to the designed time s at which H has fallen as far;
+    sigma is the least-squares slope of s against t. On the exact model this is the designed pole.
+
+    Returns {"rate": sigma or nan, "samples": the window's samples, "fall": its envelope's first /
+    last value, "reason": why there is no rate, else ""}: no rate with fewer than 5 samples or a
+    fall of less than DECAY_MIN_FALL in the window (the late error too close to the start).
+    """
+    t = np.asarray(t, float)
+    mag = np.asarray(magnitude, float)
+    key = (int(order), bool(integral))
+    if key not in _DESIGNED:
+        S, h = designed_response(*key)
+        H = error_envelope(h)
+        plateau = np.flatnonzero(H > h * (1.0 + 1e-9))
+        first = plateau[-1] + 1 if plateau.size else 0
+        _DESIGNED[key] = (S[first:], H[first:])
+    S, H = _DESIGNED[key]
+    env = error_envelope(mag)
+    start = env[0]
+    if floor is None:
+        floor = float(mag[late_mask(t)].max())
+    out = {"rate": float("nan"), "samples": 0, "fall": 1.0, "reason": ""}
+    if not start > 0:
+        out["reason"] = "no error to decay"
+        return out
+    stop = max(DECAY_FLOOR * floor, 1e-6 * start)  # below: the integrator's rounding
+    window = (env < H[0] * start) & (env > stop)
+    n = int(window.sum())
+    out["samples"] = n
+    if n:
+        out["fall"] = float(env[window].max() / env[window].min())
+    if n < 5 or out["fall"] < DECAY_MIN_FALL:
+        out["reason"] = ("the error does not fall" if floor >= start else
+                         f"late error {100 * floor / start:.2g} % of the start")
+        return out
+    # the designed time at which H has fallen to each envelope value (H decreasing on its tail)
+    s = np.interp(-np.log(env[window] / start), -np.log(H), S)
+    out["rate"] = float(np.polyfit(t[window], s, 1)[0])
+    return out
+
+
+def run_metrics(sim, actuated_types, order: int = 5, integral: bool = True) -> dict:
+    """The figures of one simulated run (a seapkm.simulate.Simulation) for the comparison table:
+    peak and late (last LATE_FRACTION, see :func:`late_mask`) position and orientation error,
+    the decay rate (:func:`decay_rate`), the peak motor force |tau| per actuator kind
+    ({kind: value}) and the time tracking was lost (or None)."""
+    from seapkm.plots import kind_groups
+
+    late = late_mask(sim.t)
+    metrics = {"peak_pos": float(sim.pos_err.max()), "peak_rot": float(sim.rot_err.max()),
+               "late_pos": float(sim.pos_err[late].max()), "late_rot": float(sim.rot_err[late].max()),
+               "lost_at": sim.info.get("lost_at"),
+               "peak_tau": {str(kind): float(np.abs(sim.tau[:, idx]).max()) for kind, idx in kind_groups(actuated_types)}}
+    metrics["decay"] = decay_rate(sim.t, sim.pos_err, order, integral)
+    return metrics
+
+
+def _decimated(n: int) -> np.ndarray:
+    step = max(1, math.ceil(n / PLOT_POINTS))
+    return np.unique(np.concatenate([np.arange(0, n, step), [n - 1]]))
+
+
+def tracking_card(runs: dict, title: str, caption: str = "", task=None, model=None, styles=None,
+                  designed_rate: float | None = None, order: int = 5) -> dict:
     """An extra report card of interactive plots comparing simulated runs (e.g. one per
     controller): position error and, when the task has rotations, orientation error, log scale,
-    each run on its own times. runs: label -> seapkm.simulate.Simulation."""
+    each run on its own times (at most PLOT_POINTS samples each). runs: label -> Simulation;
+    styles: label -> (colour, dashed). With the model: also the table of :func:`run_metrics` per
+    run ("table": rows of [value, unit] cells, as the per-actuator tables), the decay rates
+    fitted with the given order and compared with designed_rate (1/s)."""
+    from seapkm.plots import UNITS, kind_groups
+
     palette = ("#0b6bcb", "#d1495b", "#2a9d8f", "#7b4fa0", "#e9a23b", "#444444")
     runs = list(runs.items())
+    styles = styles or {}
     t_end = max(float(sim.t[-1]) for _, sim in runs)
     t_start = min(float(sim.t[0]) for _, sim in runs)
+    if task is None and model is not None:
+        task = model.task
     rot = task is None or any(n in "abc" for n in task)
 
+    def style(k, label):
+        return styles.get(label, (palette[k % len(palette)], False))
+
     def plot(pid, ptitle, key, unit):
+        series = []
+        for k, (label, sim) in enumerate(runs):
+            color, dash = style(k, label)
+            i = _decimated(len(sim.t))
+            s = {"name": label, "color": color, "t": _round(sim.t[i], 6),
+                 "y": _round(np.maximum(getattr(sim, key)[i], 0.0), 4)}
+            if dash:
+                s["dash"] = True
+            series.append(s)
         return {"id": pid, "title": ptitle, "unit": unit, "log": True, "t_range": [t_start, t_end],
-                "series": [{"name": label, "color": palette[k % len(palette)], "t": _round(sim.t, 6),
-                            "y": _round(np.maximum(getattr(sim, key), 0.0), 4)}
-                           for k, (label, sim) in enumerate(runs)]}
+                "series": series}
 
     plots = [plot("track_pos", "Position error |r − r_d|", "pos_err", "m")]
     if rot:
         plots.append(plot("track_rot", "Orientation error (angle of R_dᵀ R)", "rot_err", "rad"))
-    return {"title": title, "hint": "log scale · hover for values · a run that loses tracking ends early",
+    card = {"title": title, "hint": "log scale · hover for values · a run that loses tracking ends early",
             "caption": caption, "plots": plots}
+    if model is None:
+        return card
+    groups = kind_groups(model.actuated_types)
+    # the unit of a column in its head (the same for all rows), the cells plain numbers
+    columns = ["peak error (m)", "late error (m)"] + (["late angle error (rad)"] if rot else [])
+    columns += ["decay rate σ (1/s)"] + [f"peak |τ|{f' {kind}' if len(groups) > 1 else ''} ({UNITS[kind]['force']})"
+                                          for kind, _ in groups]
+    rows = []
+    for k, (label, sim) in enumerate(runs):
+        m = run_metrics(sim, model.actuated_types, order)
+        law, _, conditions = label.partition(" (")
+        lost = f"lost at {m['lost_at']:.3g} s" if m["lost_at"] is not None else None
+        cells = [[float(f"{m['peak_pos']:.4g}"), ""],
+                 [lost, ""] if lost else [float(f"{m['late_pos']:.4g}"), ""]]
+        if rot:
+            cells.append([lost, ""] if lost else [float(f"{m['late_rot']:.4g}"), ""])
+        d = m["decay"]
+        if math.isfinite(d["rate"]):
+            cells.append([float(f"{d['rate']:.4g}"), ""])
+        else:  # with the reason below
+            cells.append(["—", "", d["reason"]])
+        cells += [[float(f"{m['peak_tau'][str(kind)]:.4g}"), ""] for kind, _ in groups]
+        color, dash = style(k, label)
+        rows.append({"name": law, "color": color, "dash": bool(dash), "joint": conditions.rstrip(")") or "—",
+                     "cells": cells, "decay_note": d["reason"]})
+    card["table"] = {"head": ["controller", "plant · start · sensors"], "columns": columns, "rows": rows}
+    card["hint"] += (f" · late: the last {100 * LATE_FRACTION:g} % of a run"
+                     + (f" · designed λ = {designed_rate:g} 1/s" if designed_rate else ""))
+    return card
 
 
 def write_report(folder: str, table: ResultsTable, model, png: bool = True, note: str = "",
@@ -711,6 +896,8 @@ def report_from_folder(folder: str, model_path: str | None = None) -> int:
     if not os.path.isdir(folder):
         raise UserError(f"{folder}: no such results folder", EXIT_INPUT)
     csv_path = os.path.join(folder, "results.csv")
+    if not os.path.isfile(csv_path) and os.path.isfile(os.path.join(folder, "results.parquet")):
+        csv_path = os.path.join(folder, "results.parquet")  # seapkm solve --format parquet
     tracking_path = os.path.join(folder, "tracking.csv")
     simulation = not os.path.isfile(csv_path) and os.path.isfile(tracking_path)
     if not os.path.isfile(csv_path) and not simulation:
@@ -723,7 +910,8 @@ def report_from_folder(folder: str, model_path: str | None = None) -> int:
     if model_path == os.path.join(folder, "model.yaml"):
         from seapkm.io_utils import check_manifest
 
-        problem = check_manifest(folder, ["tracking.csv" if simulation else "results.csv", "model.yaml"])
+        problem = check_manifest(folder, ["tracking.csv" if simulation else os.path.basename(csv_path),
+                                          "model.yaml"])
         if problem:
             raise UserError(f"{folder}: {problem}", EXIT_INPUT)
     model = load_model(model_path)  # ModelError: reported by the CLI as bad input

@@ -82,15 +82,19 @@
   // actuator parameters of the model, each number with its unit
   function actuatorTable(table, spec) {
     var head = el("tr");
-    ["actuator", "joint"].concat(spec.columns).forEach(function (c) { head.appendChild(el("th", null, c)); });
+    (spec.head || ["actuator", "joint"]).concat(spec.columns).forEach(function (c) { head.appendChild(el("th", null, c)); });
     table.appendChild(head);
     spec.rows.forEach(function (r) {
-      var tr = el("tr"), name = el("td", "name"), sw = el("span", "swatch");
-      sw.style.background = r.color; name.appendChild(sw); name.appendChild(document.createTextNode(r.name));
+      var tr = el("tr"), name = el("td", "name"), sw = el("span", r.dash ? "swatch dash" : "swatch");
+      if (r.dash) sw.style.borderColor = r.color; else sw.style.background = r.color;
+      name.appendChild(sw); name.appendChild(document.createTextNode(r.name));
+      if (r.decay_note) tr.title = "decay rate: " + r.decay_note;
       tr.appendChild(name); tr.appendChild(el("td", "joint", r.joint));
-      r.cells.forEach(function (c) {
+      r.cells.forEach(function (c) {  // [value, unit] or [text, unit, note]
         var td = el("td", "v", typeof c[0] === "number" ? fmt(c[0], 4) : c[0]);
-        td.appendChild(el("span", "unit", " " + c[1])); tr.appendChild(td);
+        if (c[1]) td.appendChild(el("span", "unit", " " + c[1]));
+        if (c[2]) td.appendChild(el("span", "note", c[2]));
+        tr.appendChild(td);
       });
       table.appendChild(tr);
     });
@@ -389,18 +393,39 @@
     head.appendChild(el("h2", null, card.title));
     if (card.hint) head.appendChild(el("span", "hint", card.hint));
     sec.appendChild(head);
+    // one legend for the card's plots (their runs), outside the curves; a click hides a run
+    var seen = {}, lg = el("div", "legend static");
+    card.plots.forEach(function (spec) {
+      spec.series.forEach(function (s) {
+        if (seen[s.name]) return;
+        seen[s.name] = true;
+        var it = el("span", "item"), ln = el("span", s.dash ? "line dash" : "line");
+        if (s.dash) ln.style.borderColor = s.color; else ln.style.background = s.color;
+        it.appendChild(ln); it.appendChild(document.createTextNode(s.name));
+        it.addEventListener("click", function () {
+          state.hidden[s.name] = !state.hidden[s.name]; it.classList.toggle("off", !!state.hidden[s.name]);
+          plots.forEach(function (p) { p.cache = null; }); drawPlots();
+        });
+        lg.appendChild(it);
+      });
+    });
+    sec.appendChild(lg);
     var grid = el("div", "plots");
     sec.appendChild(grid);
+    if (card.table) {  // the figures of each run
+      var wrap = el("div", "table-wrap"), tab = el("table", "summary runs");
+      actuatorTable(tab, card.table); wrap.appendChild(tab); sec.appendChild(wrap);
+    }
     if (card.caption) sec.appendChild(el("p", "hint", card.caption));
     document.querySelector("main").insertBefore(sec, document.querySelector("section.details"));
-    card.plots.forEach(function (spec) { makePlot(spec, grid); });
+    card.plots.forEach(function (spec) { makePlot(spec, grid, true); });
   });
   D.plots.forEach(function (spec) { makePlot(spec, plotsDiv); });
-  function makePlot(spec, container) {
+  function makePlot(spec, container, legendAbove) {
     var box = el("div", "plot"), h3 = el("h3", null, spec.title + " ");
     h3.appendChild(el("span", "u", "(" + spec.unit + ")"));
     spec.series.forEach(function (s) {  // series that are not actuators get their own key
-      if (D.names.indexOf(s.name) >= 0) return;
+      if (legendAbove || D.names.indexOf(s.name) >= 0) return;
       var k = el("span", "key"), ln = el("span", s.dash ? "line dash" : "line");
       ln.style.borderColor = s.color; k.appendChild(ln); k.appendChild(document.createTextNode(s.name));
       h3.appendChild(k);
