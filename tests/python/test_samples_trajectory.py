@@ -163,3 +163,17 @@ def test_fast_csv_rows_are_the_characters_of_savetxt():
     np.savetxt(ref, a, delimiter=",", fmt="%.17g")
     assert format_csv_rows(a) == ref.getvalue()
     assert np.array_equal(np.loadtxt(io.StringIO(format_csv_rows(a[:-1])), delimiter=","), a[:-1])
+
+
+@pytest.mark.parametrize("threads", [1, 2, 3, 7])
+def test_fast_csv_rows_split_over_threads_are_the_same_bytes(threads):
+    """The rows are formatted in blocks on several threads and joined in order: any thread count
+    gives the bytes of one thread, including block boundaries that do not divide the row count."""
+    from seapkm import _core
+
+    rng = np.random.default_rng(3)
+    a = rng.normal(size=(2_000 * threads + 13, 11)) * 10.0 ** rng.integers(-20, 20, size=(1, 11))
+    assert _core._format_csv_rows(a, threads=threads) == _core._format_csv_rows(a, threads=1)
+    assert _core._format_csv_rows(a, threads=threads).count(b"\n") == a.shape[0]
+    with pytest.raises(ValueError, match="threads"):
+        _core._format_csv_rows(a, threads=-1)
