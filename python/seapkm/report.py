@@ -730,8 +730,8 @@ def decay_rate(t, magnitude, order: int = 5, integral: bool = True, floor: float
     magnitude (N,): the error |r - r_d| at the times t. Its envelope E(t) (:func:`error_envelope`)
     is compared with the envelope H of the designed response (:func:`designed_response`: the
     closed loop (s + sigma)^order from the same offset, E(t) = E(t_0) H(sigma (t - t_0)) on the
-    exact model). Every envelope value in the window, below H's last plateau (the integral action's
-    overshoot) and above DECAY_FLOOR x floor (default floor: the error's maximum over the last
+    exact model). Every envelope value in the window, below 0.8 x H's last plateau (the integral
+    action's overshoot) and above DECAY_FLOOR x floor (default floor: the error's maximum over the last
     LATE_FRACTION of the run), is mapped to the designed time s at which H has fallen as far;
     sigma is the least-squares slope of s against t. On the exact model this is the designed pole.
 
@@ -758,7 +758,7 @@ def decay_rate(t, magnitude, order: int = 5, integral: bool = True, floor: float
         out["reason"] = "no error to decay"
         return out
     stop = max(DECAY_FLOOR * floor, 1e-6 * start)  # below: the integrator's rounding
-    window = (env < H[0] * start) & (env > stop)
+    window = (env < 0.8 * H[0] * start) & (env > stop)  # clear of the plateau (sampled, its top is missed)
     n = int(window.sum())
     out["samples"] = n
     if n:

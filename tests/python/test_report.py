@@ -289,3 +289,148 @@ def test_read_results_skips_comment_lines(tmp_path, solved):
                               + lines[1:]) + "\n")
     table = read_results(str(path), model)
     assert np.array_equal(table.u, r.u)
+
+
+# ----------------------------------------------------------------------------------------------
+# the demo's controller comparison (issue 10.4): decay rate, late error, peak motor forces
+
+COMPARISON_SECONDS = 1.2
+
+
+def planar_comparison_report(folder):
+    """The planar 3-RRR's controller comparison (seapkm.demo.comparison_runs, COMPARISON_SECONDS of
+    the figure-eight) in a report of a short solve of the same model. Returns (model, runs,
+    report.html path)."""
+    from seapkm.demo import POLE, comparison_runs
+    from seapkm.report import tracking_card
+
+    model_path, traj_path = example_paths("planar_3rrr", "planar_3rrr_figure8")
+    model = seapkm.load_model(model_path)
+    runs, styles = comparison_runs(model, seapkm.load_trajectory(traj_path), COMPARISON_SECONDS)
+    card = tracking_card(runs, "Controllers: tracking error", "made by the test", model=model, styles=styles,
+                         designed_rate=POLE)
+    short = seapkm.load_trajectory(short_trajectory(traj_path, folder, rate=100, duration=1.0))
+    seapkm.solve(model, short).to_csv(os.path.join(str(folder), "results.csv"))
+    table = read_results(os.path.join(str(folder), "results.csv"), model)
+    write_report(str(folder), table, model, png=False, cards=[card])
+    return model, runs, os.path.join(str(folder), "report.html")
+
+
+@pytest.fixture(scope="module")
+def comparison(tmp_path_factory):
+    return planar_comparison_report(tmp_path_factory.mktemp("comparison"))
+
+
+def _embedded(path):
+    text = open(path, encoding="utf-8").read()
+    m = re.search(r'<script id="report-data" type="application/json">(.*?)</script>', text, re.S)
+    return json.loads(m.group(1).replace("<\\/", "</"))
+
+
+def test_designed_response_solves_the_closed_loop_equation():
+    # against scipy's adaptive integrator (an independent route): (d/ds + 1)^5 w = 0 with w the
+    # integral of the error, w(0) = 0, w'(0) = 1; and (d/ds + 1)^4 e = 0 from e(0) = 1
+    from math import comb
+
+    from scipy.integrate import solve_ivp
+
+    from seapkm.report import designed_response
+
+    for order, integral in ((5, True), (4, False)):
+        s, e = designed_response(order, integral, s_max=20.0, n=2001)
+        A = np.zeros((order, order))
+        A[:-1, 1:] = np.eye(order - 1)
+        A[-1] = [-comb(order, j) for j in range(order)]
+        x0 = np.zeros(order)
+        x0[1 if integral else 0] = 1.0
+        sol = solve_ivp(lambda _, x: A @ x, (0, 20), x0, t_eval=s, rtol=1e-12, atol=1e-15, method="DOP853")
+        ref = np.abs(sol.y[1 if integral else 0])
+        assert np.max(np.abs(e - ref)) < 1e-9, (order, integral)
+    # without integral action the response is e^-s sum_{k<4} s^k / k!
+    s, e = designed_response(4, False, s_max=20.0, n=2001)
+    assert np.allclose(e, np.exp(-s) * (1 + s + s**2 / 2 + s**3 / 6), atol=1e-12)
+
+
+def test_decay_rate_recovers_the_pole_of_a_designed_response():
+    # a made-up error: the designed response at sigma from 3 mm down to a floor of 1e-7 m (the
+    # window stops at twice it), sampled at 200 Hz
+    from seapkm.report import decay_rate, designed_response
+
+    s, h = designed_response()
+    t = np.arange(0, 3.0, 0.005)
+    for sigma in (8.0, 17.0, 45.0):
+        err = np.maximum(3e-3 * np.interp(sigma * t, s, h, right=0.0), 1e-7)
+        d = decay_rate(t, err)
+        assert abs(d["rate"] - sigma) < 1e-2 * sigma, (sigma, d)
+        assert d["samples"] >= 5 and d["fall"] > 5
+    # an error that grows, and one whose late level is close to its start: no rate, with the reason
+    grows = decay_rate(t, 1e-3 * np.exp(t))
+    assert np.isnan(grows["rate"]) and grows["reason"] == "the error does not fall"
+    flat = decay_rate(t, 2e-3 * (0.3 + 0.7 * np.exp(-20 * t)))
+    assert np.isnan(flat["rate"]) and "late error 30 % of the start" in flat["reason"]
+
+
+def test_flatness_on_the_exact_planar_model_decays_at_the_designed_rate(comparison):
+    # issue 10.1: from an initial offset on the exact model the error decays with the placed poles;
+    # measured 30.03 1/s for lambda = 30 1/s (RK4 at 1 kHz, 200 Hz output). Margin: 5 %.
+    from seapkm.demo import POLE
+    from seapkm.report import decay_rate
+
+    _, runs, _ = comparison
+    sim = runs["flatness (exact model, offset)"]
+    rate = decay_rate(sim.t, sim.pos_err)["rate"]
+    assert abs(rate - POLE) < 0.05 * POLE, rate
+
+
+def test_comparison_table_in_the_report_holds_the_figures_of_the_runs(comparison):
+    # every number of the table, read back from report.html, against the run's own arrays
+    from seapkm.demo import MOTOR_NOISE, NOISE
+    from seapkm.report import decay_rate
+
+    model, runs, path = comparison
+    card = _embedded(path)["cards"][0]
+    table = card["table"]
+    assert len(table["rows"]) == len(runs) == 8
+    labels = list(runs)
+    assert sum("noise" in label for label in labels) == 2 and NOISE > 0 and MOTOR_NOISE > 0
+    head = table["columns"]
+    assert head[:3] == ["peak error (m)", "late error (m)", "late angle error (rad)"]
+    assert head[3] == "decay rate σ (1/s)" and head[4] == "peak |τ| (N m)"  # revolute actuators: N m
+
+    def close(a, b):
+        return abs(a - b) <= 5e-4 * abs(b) + 1e-300
+
+    for row, label in zip(table["rows"], labels):
+        sim = runs[label]
+        assert f"{row['name']} ({row['joint']})" == label
+        late = sim.t >= sim.t[0] + 0.5 * (sim.t[-1] - sim.t[0])  # the last half of the run's time
+        cells = [c[0] for c in row["cells"]]
+        assert close(cells[0], sim.pos_err.max()), label
+        if "lost_at" in sim.info:
+            assert cells[1] == cells[2] == f"lost at {sim.info['lost_at']:.3g} s", label
+            assert sim.t[-1] < COMPARISON_SECONDS  # the run ends where tracking was lost
+        else:
+            assert close(cells[1], sim.pos_err[late].max()) and close(cells[2], sim.rot_err[late].max()), label
+        rate = decay_rate(sim.t, sim.pos_err)["rate"]
+        assert (cells[3] == "—") if np.isnan(rate) else close(cells[3], rate), label
+        assert close(cells[4], np.abs(sim.tau).max()), label
+    # the interactive plots draw the same runs: each series' samples are the run's errors
+    pos = next(p for p in card["plots"] if p["id"] == "track_pos")
+    for s in pos["series"]:
+        sim = runs[s["name"]]
+        idx = np.abs(sim.t[None, :] - np.asarray(s["t"])[:, None]).argmin(axis=1)  # t rounded to 6 digits
+        assert np.allclose(s["y"], sim.pos_err[idx], rtol=1e-3, atol=0), s["name"]
+        assert s["t"][-1] == pytest.approx(sim.t[-1])
+
+
+def test_comparison_ranks_the_laws_as_the_planar_control_tests_say(comparison):
+    # the ordering of tests/python/test_planar_control.py, on the report's runs: flatness settles
+    # below PD at the same bandwidth; the rigid feed-forward under the errors is lost; the SEA
+    # feed-forward on the exact model holds the track; sensor noise raises the flatness law's late
+    # error (it differentiates the measurements: 1.6e-4 -> 6.6e-4 m over 3 s)
+    _, runs, _ = comparison
+    late = {k: s.pos_err[s.t >= s.t[-1] / 2].max() for k, s in runs.items()}
+    assert late["flatness (5 % mass error, offset)"] < late["pd (5 % mass error, offset)"]
+    assert "lost_at" in runs["rigid-feedforward (5 % mass error, offset)"].info
+    assert runs["sea-feedforward (exact model)"].pos_err.max() < 1e-6
+    assert late["flatness (5 % mass error, offset, noise)"] > 2 * late["flatness (5 % mass error, offset)"]
