@@ -671,7 +671,10 @@ def main(argv=None) -> int:
             import traceback
 
             traceback.print_exc(file=sys.stderr)
-        print(internal_error_line(args.command, e, sys.argv[1:] if argv is None else argv), file=sys.stderr)
+        line = internal_error_line(args.command, e, sys.argv[1:] if argv is None else argv)
+        if getattr(args, "debug", False):
+            line = line.replace("; --debug shows the traceback", "")
+        print(line, file=sys.stderr)
         return EXIT_INTERNAL
 
 

@@ -173,3 +173,44 @@ def test_a_run_cut_short_at_every_step_of_the_swap(tmp_path, exchange):
     assert gaps == (0 if exchange else 1)
     _solve(new_traj, out)
     assert _temporaries(base, out) == []
+
+
+def test_other_files_stay_and_old_outputs_do_not(tmp_path, capsys):
+    """The swap keeps what the user put in the folder (hard-linked across, folders too) and the
+    folder's permissions, but not an old run's outputs: a results.csv never sits beside a new
+    results.parquet."""
+    pytest.importorskip("pyarrow")
+    from seapkm.cli import main
+
+    traj = _trajectory(tmp_path, "short", 0.5)
+    out = tmp_path / "out"
+    assert main(["solve", MODEL, traj, "--out", str(out), "--quiet"]) == 0
+    (out / "notes.txt").write_text("mine", encoding="utf-8")
+    (out / "sub").mkdir()
+    (out / "sub" / "x.txt").write_text("also mine", encoding="utf-8")
+    os.chmod(out, 0o750)
+    inode = os.stat(out).st_ino
+    assert main(["solve", MODEL, traj, "--out", str(out), "--quiet", "--format", "parquet"]) == 0
+    assert os.stat(out).st_ino != inode  # a new folder in its place
+    assert sorted(os.listdir(out)) == ["actuators.csv", "manifest.json", "model.yaml", "notes.txt",
+                                       "results.parquet", "sub"]
+    assert (out / "notes.txt").read_text(encoding="utf-8") == "mine"
+    assert (out / "sub" / "x.txt").read_text(encoding="utf-8") == "also mine"
+    assert os.stat(out).st_mode & 0o777 == 0o750
+    assert _temporaries(tmp_path, out) == []
+
+
+def test_the_working_folder_is_written_in_place(tmp_path, capsys, monkeypatch):
+    """--out . cannot be swapped (the shell would sit in a removed folder): written in place,
+    the manifest last."""
+    from seapkm.cli import main
+
+    traj = _trajectory(tmp_path, "short", 0.5)
+    here = tmp_path / "here"
+    here.mkdir()
+    monkeypatch.chdir(here)
+    inode = os.stat(here).st_ino
+    assert main(["solve", MODEL, traj, "--out", ".", "--quiet"]) == 0
+    assert os.stat(here).st_ino == inode
+    assert _state(str(here)) is not None
+    assert _temporaries(tmp_path, here) == []
