@@ -29,6 +29,8 @@ EPILOG = textwrap.dedent("""\
       seapkm solve examples/models/planar_3rrr.yaml examples/trajectories/planar_3rrr_circle.yaml --out out/3rrr
       seapkm report out/3rrr                         # any PKM: planar, Delta, redundant (examples/models)
       seapkm solve MODEL TRAJ --out DIR --max-condition 1e4   # fail on samples near a singularity
+      seapkm solve MODEL TRAJ --out DIR --format parquet      # results.parquet (pip install 'seapkm[parquet]')
+      seapkm solve MODEL TRAJ --out DIR --strict              # plausibility warnings are errors (exit 1)
 
     files: docs/formats.md describes the model, trajectory and results formats.
     exit codes: 0 done, 1 computation failed, 2 bad input, 3 output not written, 4 internal error
