@@ -271,3 +271,139 @@ def test_simulation_report_draws_the_simulated_mechanism(browser, tmp_path):
         assert pg.console_errors == []
     finally:
         pg.context.close()
+
+
+# ----------------------------------------------------------------------------------------------
+# layout at a narrow (800 px) and a wide viewport (issue 14.4), the torso and the planar 3-RRR
+# report with the controller comparison (issue 10.4): no horizontal scrollbar, no text label over
+# another (in the 3D view, the legends, the plot keys, the tiles and tables), the mechanism filling
+# its panel
+
+LAYOUT_WIDTHS = (800, 1400)
+# the drawn mechanism (its limbs' colours in the screenshot) spans at least this fraction of the
+# 3D panel along the panel's limiting direction (measured: torso 0.70 / 0.71, planar 0.74 / 0.74 at
+# 800 / 1400 px)
+MIN_FILL = 0.6
+# containers whose texts must not overlap each other
+TEXT_CONTAINERS = ("#chips", ".card-head", "#legend", ".plots-card .legend", ".plot h3", "#tiles", "#live",
+                   ".controls", "table.summary")
+
+_TEXT_BOXES_JS = """(sel) => Array.from(document.querySelectorAll(sel)).map((c) => {
+    const out = [], walk = document.createTreeWalker(c, NodeFilter.SHOW_TEXT);
+    let n, k = 0;
+    while ((n = walk.nextNode())) {
+        if (!n.textContent.trim()) continue;
+        const r = document.createRange(); r.selectNodeContents(n);
+        for (const b of r.getClientRects()) if (b.width > 0 && b.height > 0)
+            out.push({node: k, text: n.textContent.trim().slice(0, 40), x0: b.left, y0: b.top, x1: b.right, y1: b.bottom});
+        k++;
+    }
+    return out; })"""
+
+
+def _overlaps(boxes, tol=0.5):
+    """Pairs of boxes (of different texts) that overlap by more than tol px both ways; base
+    anchors (of the 3D view) may overlap each other, not a text."""
+    bad = []
+    for i, a in enumerate(boxes):
+        for b in boxes[i + 1:]:
+            if a.get("node", i) == b.get("node", -1) or a.get("kind") == b.get("kind") == "anchor":
+                continue
+            if min(a["x1"], b["x1"]) - max(a["x0"], b["x0"]) > tol and min(a["y1"], b["y1"]) - max(a["y0"], b["y0"]) > tol:
+                bad.append((a["text"], b["text"]))
+    return bad
+
+
+@pytest.fixture(scope="module")
+def planar_comparison_path(tmp_path_factory):
+    from test_report import planar_comparison_report
+
+    return planar_comparison_report(tmp_path_factory.mktemp("browser_comparison"))
+
+
+@pytest.fixture(scope="module", params=[(r, w) for r in ("torso", "planar") for w in LAYOUT_WIDTHS],
+                ids=[f"{r}-{w}px" for r in ("torso", "planar") for w in LAYOUT_WIDTHS])
+def layout_page(request, browser, report_path, planar_comparison_path):
+    name, width = request.param
+    if name == "torso":
+        model, path = torso_model(), report_path
+    else:
+        model, _, path = planar_comparison_path
+    pg = _open(browser, path, width, 900)
+    pg.evaluate("""() => { const r = window.seapkmReport; r.play(false);
+        const t = JSON.parse(document.getElementById('report-data').textContent).anim.t;
+        r.seek(t[Math.floor(t.length / 4)]); }""")
+    yield name, width, model, pg
+    pg.context.close()
+
+
+def test_layout_has_no_horizontal_scrollbar(layout_page):
+    _, width, _, pg = layout_page
+    sw, cw = pg.evaluate("[document.documentElement.scrollWidth, document.documentElement.clientWidth]")
+    assert sw <= cw == width, (sw, cw)
+    assert pg.console_errors == []
+
+
+def test_layout_texts_do_not_overlap(layout_page):
+    _, width, _, pg = layout_page
+    for sel in TEXT_CONTAINERS:
+        for k, boxes in enumerate(pg.evaluate(_TEXT_BOXES_JS, sel)):
+            assert _overlaps(boxes) == [], (width, sel, k, _overlaps(boxes)[:3])
+    # the texts drawn in the 3D view: header, colour bars, limb names; inside the canvas, apart
+    # from each other and from the base anchors (their dots and rings)
+    labels = pg.evaluate("window.seapkmReport.labels()")
+    b = pg.locator("#scene").bounding_box()
+    names = [lb for lb in labels if lb["kind"] == "limb"]
+    assert len(names) == pg.evaluate("JSON.parse(document.getElementById('report-data').textContent).limbs.length")
+    for lb in labels:
+        if lb["kind"] == "anchor":
+            continue
+        assert lb["x0"] >= 0 and lb["y0"] >= 0 and lb["x1"] <= b["width"] and lb["y1"] <= b["height"], lb
+    assert _overlaps(labels, tol=0.0) == []
+    # when played the labels stay apart in every frame drawn
+    for k in range(1, 6):
+        pg.evaluate(f"""() => {{ const t = JSON.parse(document.getElementById('report-data').textContent).anim.t;
+            window.seapkmReport.seek(t[Math.floor((t.length - 1) * {k} / 5)]); }}""")
+        assert _overlaps(pg.evaluate("window.seapkmReport.labels()"), tol=0.0) == [], k
+
+
+def test_layout_mechanism_fills_its_panel(layout_page):
+    from seapkm.report import limb_colors
+
+    name, width, model, pg = layout_page
+    img = _pixels(pg.locator("#scene").screenshot())
+    H, W = img.shape[:2]
+    near = np.zeros((H, W), bool)
+    for color in limb_colors(model):
+        near |= np.linalg.norm(img - _hex_rgb(color), axis=-1) < 0.06
+    ys, xs = np.nonzero(near)
+    fill = max((xs.max() - xs.min()) / W, (ys.max() - ys.min()) / H)
+    if os.environ.get("SEAPKM_SCREENSHOTS"):
+        print(f"{name} at {width} px: mechanism fills {fill:.2f} of the {W} x {H} panel")
+    assert fill >= MIN_FILL, (name, width, fill)
+    # the panel itself is most of the card's width on a narrow screen
+    card = pg.locator(".viewer").bounding_box()
+    assert W >= 0.9 * card["width"] - 40
+
+
+def test_layout_comparison_section_renders(layout_page):
+    # the planar report's controller comparison: legend, plots, the table of the eight runs fitting
+    # the card (the torso report's made-up card has plots and legend only)
+    name, width, model, pg = layout_page
+    card = pg.locator("section.plots-card", has_text="Controllers: tracking error")
+    assert card.count() == 1
+    runs = 8 if name == "planar" else 2
+    assert card.locator(".legend .item").count() == runs
+    for k in range(card.locator("canvas[data-plot]").count()):
+        assert _pixels(card.locator("canvas[data-plot]").nth(k).screenshot()).std() > 0.02, k
+    if name == "planar":
+        assert card.locator("table.runs tr").count() == 1 + runs
+        text = card.locator("table.runs").inner_text()
+        for head in ("peak error (m)", "late error (m)", "decay rate σ (1/s)", "peak |τ| (N m)"):
+            assert head in text, head
+        wrap = card.locator(".table-wrap")  # the table fits the card (no scrolling inside it)
+        sw, cw = wrap.evaluate("(e) => [e.scrollWidth, e.clientWidth]")
+        assert sw <= cw + 1, (width, sw, cw)
+    else:
+        assert card.locator("table.runs").count() == 0
+    assert pg.console_errors == []

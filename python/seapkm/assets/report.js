@@ -195,19 +195,28 @@
 
   // zoom that makes the mechanism (all frames, seen from the default camera) fill the view;
   // computed once per canvas size, so orbiting does not change it
-  var fitCache = { w: 0, h: 0, zoom: 1 };
+  var fitCache = { w: 0, h: 0, zoom: 1 }, CY = 0.53;  // CY: the view's centre, a little below the middle
   function fitZoom(w, h) {
     if (fitCache.w === w && fitCache.h === h) return fitCache.zoom;
     var saved = { az: cam.az, el: cam.el, dist: cam.dist };
     cam.az = CAM0.az; cam.el = CAM0.el; cam.dist = CAM0.dist;
-    var proj = camera(w, h, 1), dx = 1e-9, dy = 1e-9, step = Math.max(1, Math.floor(NF / 40));
+    var proj = camera(w, h, 1), dl = 1e-9, dr = 1e-9, up = 1e-9, down = 1e-9, step = Math.max(1, Math.floor(NF / 40));
     for (var fr = 0; fr < NF; fr += step) {
       chains.forEach(function (c) {
-        c[fr].forEach(function (p) { var q = proj(p); dx = Math.max(dx, Math.abs(q[0] - w / 2)); dy = Math.max(dy, Math.abs(q[1] - h / 2)); });
+        c[fr].forEach(function (p) {
+          var q = proj(p);
+          dl = Math.max(dl, w / 2 - q[0]); dr = Math.max(dr, q[0] - w / 2);
+          up = Math.max(up, h * CY - q[1]); down = Math.max(down, q[1] - h * CY);
+        });
       });
     }
     cam.az = saved.az; cam.el = saved.el; cam.dist = saved.dist;
-    var zoom = Math.max(0.5, Math.min(4, Math.min(0.40 * w / dx, 0.37 * h / dy)));  // room for the text at the top
+    // all frames inside the panel, clear of the texts at the top (56 px) and of the colour bars at
+    // the right (their width), with a margin at the left and the bottom; 12 px more for the rings
+    var bars = 72 + 78 * (KINDS.length - 1), side = Math.max(0.1 * w, 24) + 12;
+    var zoom = Math.min((w / 2 - side) / dl, (w / 2 - Math.max(side, bars + 12)) / dr, (h * CY - 68) / up,
+                        (h * (1 - CY) - 24) / down);
+    zoom = Math.max(0.5, Math.min(4, zoom));
     fitCache = { w: w, h: h, zoom: zoom };
     return zoom;
   }
@@ -224,7 +233,7 @@
       var zc = Math.max(1e-6, d[0] * f[0] + d[1] * f[1] + d[2] * f[2]);
       var s = focal / zc;
       return [w / 2 + s * (d[0] * r[0] + d[1] * r[1] + d[2] * r[2]),
-              h * 0.5 - s * (d[0] * u[0] + d[1] * u[1] + d[2] * u[2]), zc, s];
+              h * CY - s * (d[0] * u[0] + d[1] * u[1] + d[2] * u[2]), zc, s];
     };
   }
   function lerp(a, b, k) { return [a[0] + k * (b[0] - a[0]), a[1] + k * (b[1] - a[1]), a[2] + k * (b[2] - a[2])]; }
@@ -299,14 +308,54 @@
       g.lineWidth = 6; g.strokeStyle = "rgba(5,8,14,0.9)"; g.stroke();
       g.lineWidth = 3.6; g.strokeStyle = forceColor(A.force[f][r.i], A.force_kind[r.i]); g.stroke();
     });
-    // limb names at the base anchors
-    g.fillStyle = "rgba(230,238,250,0.9)"; g.font = "600 12px system-ui, sans-serif";
-    for (l = 0; l < NL; l++) { var lp = proj(base[l]); g.fillText(D.limbs[l].name, lp[0] + 10, lp[1] + 16); }
-    KINDS.forEach(function (k, n) { colorBar(g, w, h, k, n); });
+    // the texts: header and colour bars first, then the limb names placed where they collide with
+    // none of them, nor with each other or a base anchor (sceneLabels: their boxes, for the tests)
+    sceneLabels = [];
     g.fillStyle = "rgba(235,242,252,0.95)"; g.font = "600 15px system-ui, sans-serif";
-    g.fillText("t = " + state.time.toFixed(2) + " s", 16, 26);
+    text(g, "t = " + state.time.toFixed(2) + " s", 16, 26, 15, "header");
     g.fillStyle = "rgba(200,212,232,0.7)"; g.font = "12px system-ui, sans-serif";
-    g.fillText("limbs in their colour · ring: actuator force u" + (TOP ? " · seen from above (xy plane)" : ""), 16, 45);
+    text(g, "limbs in their colour · ring: actuator force u" + (TOP ? " · seen from above (xy plane)" : ""), 16, 45, 12, "header");
+    KINDS.forEach(function (k, n) { colorBar(g, w, h, k, n); });
+    // a base anchor's dot, and its ring when the joint there is actuated: 11 px about it
+    var anchors = base.map(function (b, l) {
+      var q = proj(b);
+      return { text: D.limbs[l].name + " anchor", kind: "anchor", x0: q[0] - 11, y0: q[1] - 11, x1: q[0] + 11, y1: q[1] + 11 };
+    });
+    var bc = [0, 0];
+    anchors.forEach(function (a) { bc[0] += (a.x0 + a.x1) / 2 / NL; bc[1] += (a.y0 + a.y1) / 2 / NL; });
+    g.font = "600 12px system-ui, sans-serif";
+    for (l = 0; l < NL; l++) placeLabel(g, D.limbs[l].name, proj(base[l]), bc, anchors, w, h);
+    sceneLabels = sceneLabels.concat(anchors);
+  }
+  var sceneLabels = [];
+  function overlap(a, b) { return a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1; }
+  function text(g, str, x, y, size, kind) {  // fillText that records its box
+    var box = { text: str, kind: kind, x0: x, y0: y - 0.8 * size, x1: x + g.measureText(str).width, y1: y + 0.25 * size };
+    g.fillText(str, x, y); sceneLabels.push(box);
+    return box;
+  }
+  function placeLabel(g, str, p, centre, anchors, w, h) {
+    // candidates around the anchor, the first one pointing away from the base's centre on screen
+    var tw = g.measureText(str).width + 8, th = 16, a0 = Math.atan2(p[1] - centre[1], p[0] - centre[0]);
+    if (!isFinite(a0) || (p[0] === centre[0] && p[1] === centre[1])) a0 = Math.PI / 4;
+    var best = null;
+    [12, 24, 40, 60].some(function (r) {
+      return [0, 1, -1, 2, -2, 3, -3, 4].some(function (k) {
+        var a = a0 + k * Math.PI / 4, cx = p[0] + Math.cos(a) * (r + tw / 2), cy = p[1] + Math.sin(a) * (r + th / 2);
+        var box = { text: str, kind: "limb", x0: cx - tw / 2, y0: cy - th / 2, x1: cx + tw / 2, y1: cy + th / 2 };
+        if (!best) best = box;
+        if (box.x0 < 2 || box.y0 < 2 || box.x1 > w - 2 || box.y1 > h - 2) return false;
+        if (sceneLabels.some(function (o) { return overlap(o, box); })) return false;
+        if (anchors.some(function (o) { return overlap(o, box); })) return false;
+        best = box; return true;
+      });
+    });
+    g.fillStyle = "rgba(14,19,29,0.72)";
+    g.beginPath(); g.roundRect ? g.roundRect(best.x0, best.y0, best.x1 - best.x0, best.y1 - best.y0, 4)
+      : g.rect(best.x0, best.y0, best.x1 - best.x0, best.y1 - best.y0); g.fill();
+    g.fillStyle = "rgba(230,238,250,0.95)"; g.textBaseline = "middle";
+    g.fillText(str, best.x0 + 4, (best.y0 + best.y1) / 2 + 0.5); g.textBaseline = "alphabetic";
+    sceneLabels.push(best);
   }
   function niceStep(x) {
     var p = Math.pow(10, Math.floor(Math.log10(x))), r = x / p;
@@ -342,12 +391,13 @@
     for (var k = 0; k <= 20; k++) grad.addColorStop(k / 20, forceColor(fr[0] + (fr[1] - fr[0]) * k / 20, kind));
     g.fillStyle = grad; g.fillRect(x, y, bw, bh);
     g.strokeStyle = "rgba(255,255,255,0.5)"; g.lineWidth = 1; g.strokeRect(x + 0.5, y + 0.5, bw - 1, bh - 1);
+    sceneLabels.push({ text: "colour bar", kind: "bar", x0: x, y0: y, x1: x + bw, y1: y + bh });
     g.fillStyle = "rgba(225,232,245,0.9)"; g.font = "11px system-ui, sans-serif";
     for (k = 0; k <= 4; k++) {
       var v = fr[0] + (fr[1] - fr[0]) * k / 4, yy = y + bh - bh * k / 4;
-      g.fillText(fmt(v, 3), x + bw + 5, yy + 4);
+      text(g, fmt(v, 3), x + bw + 5, yy + 4, 11, "bar");
     }
-    g.fillText("u (" + A.force_units[kind] + ")", x - 4, y + bh + 16);
+    text(g, "u (" + A.force_units[kind] + ")", x - 4, y + bh + 16, 11, "bar");
   }
 
   // orbit and zoom
@@ -638,7 +688,8 @@
   window.addEventListener("resize", function () { plots.forEach(function (p) { p.cache = null; }); show(); });
 
   // for tests and the curious: the current state
-  window.seapkmReport = { state: state, seek: seek, play: setPlaying, camera: cam, view: A.view };
+  window.seapkmReport = { state: state, seek: seek, play: setPlaying, camera: cam, view: A.view,
+    labels: function () { return sceneLabels.slice(); } };
   seek(A.t[0]);
   setPlaying(!reduceMotion);
 })();
