@@ -201,10 +201,16 @@ class Solver:
         return self._solver.limb_wrenches()
 
 
-def format_csv_rows(data) -> str:
+def format_csv_rows(data, threads: int | None = None) -> str:
     """Rows of a (N, C) array as CSV lines, each number as "%.17g" writes it (in C++: about ten
-    times faster than numpy.savetxt, the same characters)."""
-    return _core._format_csv_rows(np.ascontiguousarray(np.asarray(data, dtype=float))).decode("ascii")
+    times faster than numpy.savetxt, the same characters; on all cores unless threads says)."""
+    return format_csv_bytes(data, threads).decode("ascii")
+
+
+def format_csv_bytes(data, threads: int | None = None) -> bytes:
+    """format_csv_rows as ASCII bytes, as written to results.csv (no str in between)."""
+    return _core._format_csv_rows(np.ascontiguousarray(np.asarray(data, dtype=float)),
+                                  threads=0 if threads is None else _threads(threads))
 
 
 def _threads(threads) -> int:
@@ -291,17 +297,19 @@ def require_pyarrow(what: str = "the Parquet output"):
 
 
 class _CsvSink:
-    """results.csv: the header, then each chunk's rows as "%.17g" writes them."""
+    """results.csv: the header, then each chunk's rows as "%.17g" writes them (bytes formatted on
+    the solver's threads straight into the binary file: formatting costs about what solving does)."""
 
-    def __init__(self, f):
+    def __init__(self, f, threads):
         self.f = f
+        self.threads = threads
         self.header = False
 
     def write(self, cols: dict) -> None:
         if not self.header:
-            self.f.write(",".join(cols.keys()) + "\n")
+            self.f.write((",".join(cols.keys()) + "\n").encode("utf-8"))
             self.header = True
-        self.f.write(format_csv_rows(np.column_stack(list(cols.values()))))
+        self.f.write(format_csv_bytes(np.column_stack(list(cols.values())), self.threads))
 
     def close(self) -> None:
         pass
@@ -358,8 +366,8 @@ def solve_to_file(model: Pkm, trajectory: Trajectory, path: str, options=None, c
     solver = Solver(model, options)
     extrema = {k: [] for k in _SUMMARY_KEYS}
     solve_seconds = 0.0
-    with atomic_writer(path, "w" if format == "csv" else "wb") as f:
-        sink = _CsvSink(f) if format == "csv" else _ParquetSink(f)
+    with atomic_writer(path, "wb") as f:
+        sink = _CsvSink(f, threads) if format == "csv" else _ParquetSink(f)
         for lo in range(0, n, chunk):
             hi = min(lo + chunk, n)
             t = np.arange(lo, hi) / trajectory.rate
