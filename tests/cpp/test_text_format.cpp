@@ -91,6 +91,7 @@ TEST(TextFormat, DeclaredSampleCountsAllocateNothingBeforeTheData) {
 
 TEST(TextFormat, StreamAndFileReadersAgree) {
   std::ostringstream s;
+  s.precision(17);
   s << "seapkm_task_samples 2\n2 # two samples\n2\n";
   for (int i = 0; i < 2; ++i) {
     s << 0.5 * i;
