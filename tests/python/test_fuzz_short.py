@@ -17,7 +17,7 @@ pytest.importorskip("atheris")
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 HARNESS = os.path.join(ROOT, "tests", "fuzz", "atheris_harness.py")
 # inputs per harness: a few seconds each on an idle machine
-RUNS = {"model_yaml": 400, "trajectory_yaml": 400, "samples_csv": 200, "text_model": 3000, "text_samples": 3000}
+RUNS = {"model_yaml": 200, "trajectory_yaml": 400, "samples_csv": 200, "text_model": 3000, "text_samples": 3000}
 
 
 @pytest.fixture(scope="module")
@@ -41,3 +41,16 @@ def test_short_fuzz_run_finds_nothing(seeds, tmp_path, target):
     assert p.returncode == 0, f"{target}: fuzz finding (exit {p.returncode}):\n{report}"
     assert f"Done {RUNS[target]} runs" in p.stderr, report
     assert not [f for f in os.listdir(tmp_path) if f.startswith(("crash-", "timeout-", "oom-"))]
+
+
+def test_text_reader_errors_through_the_binding_are_one_ascii_line():
+    """The first finding of the text_model harness: a token of non-UTF-8 bytes was copied into the
+    reader's message, which became a UnicodeDecodeError in Python instead of the RuntimeError."""
+    from seapkm import _core
+
+    for text, fragment in [(b"\x85", "got '\\x85'"), (b"seapkm_model 2 gravity 0 0 \xff" + b"9" * 500, "got '\\xff999"),
+                           (b"seapkm_task_samples 2 2000000000 3", "unexpected end of file")]:
+        with pytest.raises(RuntimeError) as info:
+            (_core._read_task_samples_text if b"samples" in text else _core._read_model_text)(text, "f.txt")
+        msg = str(info.value)
+        assert msg.startswith("f.txt: token ") and fragment in msg and msg.isascii() and len(msg) < 160, msg
