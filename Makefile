@@ -77,9 +77,12 @@ FUZZ_SHORT_RUNS ?= 3000
 FUZZ_CXX_TARGETS ?= text_model text_samples
 FUZZ_PY_TARGETS  ?= model_yaml trajectory_yaml samples_csv text_model text_samples
 FUZZ_OPTS       = -timeout=10 -rss_limit_mb=2048 -max_len=16384 -print_final_stats=1
-.PHONY: fuzz fuzz-build fuzz-short test-sanitize-python test-sanitize-thread
+.PHONY: fuzz fuzz-build fuzz-build-only fuzz-short test-sanitize-python test-sanitize-thread
 
 fuzz-build: install
+	@$(MAKE) --no-print-directory fuzz-build-only
+
+fuzz-build-only:
 	sh tests/fuzz/install_clang.sh
 	CXX=clang++ cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSEAPKM_FUZZ=ON \
 	      -DPython_EXECUTABLE=$(abspath $(PY)) > /dev/null
@@ -102,7 +105,7 @@ fuzz: fuzz-build $(VENV)/.deps
 
 fuzz-short: install
 	@if sh tests/fuzz/install_clang.sh --check; then \
-	    $(MAKE) --no-print-directory fuzz-build || exit 1; \
+	    $(MAKE) --no-print-directory fuzz-build-only || exit 1; \
 	    for t in $(FUZZ_CXX_TARGETS); do \
 	        echo "== libFuzzer fuzz_$$t: $(FUZZ_SHORT_RUNS) inputs, seed 1"; \
 	        rm -rf $(FUZZ_BUILD)/short/$$t && mkdir -p $(FUZZ_BUILD)/short/$$t; \
@@ -116,55 +119,52 @@ fuzz-short: install
 	    echo "== fuzz-short: no clang with libFuzzer (make fuzz installs it); the text readers are fuzzed through the binding (tests/python/test_fuzz_short.py)"; \
 	fi
 
-test: fuzz-short
+# before pytest, whose summary stays the last line of make test
+test-python: fuzz-short
 # ---- end fuzzing ----
 
 # ---- Python extension under ASan+UBSan, ThreadSanitizer (part of make test-sanitize) ----
-# The extension is built by CMake (not pip) into build/sanitize-python and staged with the
-# package's Python files in build/sanitize-python/site, which PYTHONPATH puts first; CPython is not
-# instrumented, so the sanitizer runtime is preloaded (LD_PRELOAD) and leak checking is off
-# (CPython keeps its objects at exit). SANITIZE_PYTESTS: the binding, loader and hostile-input tests.
+# The extension is built by CMake (not pip) in the sanitizer build folders (build/sanitize, shared
+# with the ctest run above, and build/tsan) and staged with the package's Python files in
+# build/sanitize/site (build/tsan/site), which PYTHONPATH puts first. CPython is not instrumented:
+# the sanitizer runtime is preloaded (LD_PRELOAD) and leak checking is off (CPython keeps its
+# objects at exit). SANITIZE_PYTESTS: the binding, loader, hostile-input and fuzz-harness tests.
 SANITIZE_PYTESTS ?= tests/python/test_pkm_api.py tests/python/test_chain_api.py tests/python/test_pkm_errors.py \
                     tests/python/test_batch_threads.py tests/python/test_hostile_inputs.py \
                     tests/python/test_loader_properties.py tests/python/test_samples_trajectory.py \
                     tests/python/test_general_pkm.py tests/python/test_fuzz_short.py
 TSAN_PYTESTS     ?= tests/python/test_batch_threads.py
-SAN_SITE = build/sanitize-python/site
-TSAN_SITE = build/tsan-python/site
+ASAN_ENV = LD_PRELOAD=$$($(CXX) -print-file-name=libasan.so) PYTHONPATH=$(abspath build/sanitize/site) \
+           ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1
+TSAN_ENV = LD_PRELOAD=$$($(CXX) -print-file-name=libtsan.so) PYTHONPATH=$(abspath build/tsan/site) \
+           TSAN_OPTIONS=halt_on_error=1
 
-# $(call stage_site,BUILD_DIR,SITE): the package's Python files, examples and the built _core
+# $(call stage_site,BUILD_DIR): the package's Python files, examples and the built _core in BUILD_DIR/site
 define stage_site
-	rm -rf $(2) && mkdir -p $(2)/seapkm/examples
-	cp -r python/seapkm/. $(2)/seapkm/
-	cp -r examples/models examples/trajectories examples/urdf $(2)/seapkm/examples/
-	cp $(1)/_core*.so $(2)/seapkm/
+	rm -rf $(1)/site && mkdir -p $(1)/site/seapkm/examples
+	cp -r python/seapkm/. $(1)/site/seapkm/
+	cp -r examples/models examples/trajectories examples/urdf $(1)/site/seapkm/examples/
+	cp $(1)/_core*.so $(1)/site/seapkm/
 endef
 
 test-sanitize: test-sanitize-python test-sanitize-thread
 
 test-sanitize-python: $(VENV)/.deps
-	cmake -S . -B build/sanitize-python -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSEAPKM_SANITIZE=ON -DSEAPKM_BUILD_PYTHON=ON \
-	      -DPython_EXECUTABLE=$(abspath $(PY)) > /dev/null
-	cmake --build build/sanitize-python -j$(JOBS) --target _core
-	$(call stage_site,build/sanitize-python,$(SAN_SITE))
-	LD_PRELOAD=$$($(CXX) -print-file-name=libasan.so) PYTHONPATH=$(abspath $(SAN_SITE)) \
-	ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
-	    $(PY) -c "import seapkm._core as c; assert '$(SAN_SITE)' in c.__file__, c.__file__; print('sanitized extension:', c.__file__)"
-	LD_PRELOAD=$$($(CXX) -print-file-name=libasan.so) PYTHONPATH=$(abspath $(SAN_SITE)) \
-	ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
-	    $(PY) -m pytest -q -p no:cacheprovider $(SANITIZE_PYTESTS)
+	cmake -S . -B build/sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSEAPKM_SANITIZE=ON -DSEAPKM_BUILD_TESTS=ON \
+	      -DSEAPKM_BUILD_PYTHON=ON -DPython_EXECUTABLE=$(abspath $(PY)) > /dev/null
+	cmake --build build/sanitize -j$(JOBS) --target _core
+	$(call stage_site,build/sanitize)
+	$(ASAN_ENV) $(PY) -c "import seapkm._core as c; assert '/build/sanitize/site/' in c.__file__, c.__file__"
+	$(ASAN_ENV) $(PY) -m pytest -q -p no:cacheprovider $(SANITIZE_PYTESTS)
 
-# ThreadSanitizer: the C++ control-loop thread tests (build/tsan) and the batch threads of the
-# extension (build/tsan-python); any report fails the run (TSAN_OPTIONS halt_on_error=1).
+# ThreadSanitizer: the C++ control-loop tests (one model, a PkmData per thread) and the batch
+# threads of the extension; any report fails the run (halt_on_error).
 test-sanitize-thread: $(VENV)/.deps
 	cmake -S . -B build/tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSEAPKM_SANITIZE_THREAD=ON -DSEAPKM_BUILD_TESTS=ON \
-	      -DPython_EXECUTABLE=$(abspath $(PY)) > /dev/null
-	cmake --build build/tsan -j$(JOBS) --target seapkm_control_loop_tests
-	TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 build/tsan/seapkm_control_loop_tests
-	cmake -S . -B build/tsan-python -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSEAPKM_SANITIZE_THREAD=ON -DSEAPKM_BUILD_PYTHON=ON \
-	      -DPython_EXECUTABLE=$(abspath $(PY)) > /dev/null
-	cmake --build build/tsan-python -j$(JOBS) --target _core
-	$(call stage_site,build/tsan-python,$(TSAN_SITE))
-	LD_PRELOAD=$$($(CXX) -print-file-name=libtsan.so) PYTHONPATH=$(abspath $(TSAN_SITE)) \
-	TSAN_OPTIONS=halt_on_error=1 $(PY) -m pytest -q -p no:cacheprovider $(TSAN_PYTESTS)
+	      -DSEAPKM_BUILD_PYTHON=ON -DPython_EXECUTABLE=$(abspath $(PY)) > /dev/null
+	cmake --build build/tsan -j$(JOBS) --target seapkm_control_loop_tests _core
+	TSAN_OPTIONS=halt_on_error=1 build/tsan/seapkm_control_loop_tests
+	$(call stage_site,build/tsan)
+	$(TSAN_ENV) $(PY) -c "import seapkm._core as c; assert '/build/tsan/site/' in c.__file__, c.__file__"
+	$(TSAN_ENV) $(PY) -m pytest -q -p no:cacheprovider $(TSAN_PYTESTS)
 # ---- end Python extension under sanitizers ----
