@@ -134,9 +134,10 @@ SANITIZE_PYTESTS ?= tests/python/test_pkm_api.py tests/python/test_chain_api.py 
                     tests/python/test_loader_properties.py tests/python/test_samples_trajectory.py \
                     tests/python/test_general_pkm.py tests/python/test_fuzz_short.py
 TSAN_PYTESTS     ?= tests/python/test_batch_threads.py
-ASAN_ENV = LD_PRELOAD=$$($(CXX) -print-file-name=libasan.so) PYTHONPATH=$(abspath build/sanitize/site) \
+# (libstdc++ preloaded too: ASan's __cxa_throw interceptor must find it when it starts)
+ASAN_ENV = LD_PRELOAD="$$($(CXX) -print-file-name=libasan.so) $$($(CXX) -print-file-name=libstdc++.so)" PYTHONPATH=$(abspath build/sanitize/site) \
            ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1
-TSAN_ENV = LD_PRELOAD=$$($(CXX) -print-file-name=libtsan.so) PYTHONPATH=$(abspath build/tsan/site) \
+TSAN_ENV = LD_PRELOAD="$$($(CXX) -print-file-name=libtsan.so) $$($(CXX) -print-file-name=libstdc++.so)" PYTHONPATH=$(abspath build/tsan/site) \
            TSAN_OPTIONS=halt_on_error=1
 
 # $(call stage_site,BUILD_DIR): the package's Python files, examples and the built _core in BUILD_DIR/site

@@ -83,9 +83,42 @@ def samples_csv(data: bytes) -> None:
         _one_line(e)
 
 
+# The C++ extension gives atheris no coverage, so for the text readers a raw input would not be
+# kept or grown: an input that is not itself a text file ("seapkm_...") instead picks one of the
+# example files and edits its tokens (replace by an extreme value or a keyword, delete,
+# duplicate), every choice taken from the input's bytes (deterministic for a given input).
+TEXT_SEEDS: dict[str, list[list[bytes]]] = {}
+EXTREMES = [b"0", b"-1", b"1", b"2", b"6", b"7", b"64", b"65", b"-0", b"1e308", b"-1e308", b"1e-320", b"nan", b"inf",
+            b"-inf", b"2147483647", b"2147483648", b"-2147483649", b"1e300", b"0x10", b"1.5", b"#", b"\xff\xfe",
+            b"joint", b"body", b"limb", b"revolute", b"prismatic", b"actuator", b"redundancy", b"minimum-norm", b"none"]
+
+
+def _edited(kind: str, data: bytes) -> bytes:
+    if data.startswith(b"seapkm_") or not TEXT_SEEDS.get(kind):
+        return data
+    fdp = atheris.FuzzedDataProvider(data)
+    seeds = TEXT_SEEDS[kind]
+    tokens = list(seeds[fdp.ConsumeIntInRange(0, len(seeds) - 1)])
+    for _ in range(fdp.ConsumeIntInRange(1, 6)):
+        if not tokens:
+            break
+        op, k = fdp.ConsumeIntInRange(0, 4), fdp.ConsumeIntInRange(0, len(tokens) - 1)
+        if op == 0:
+            tokens[k] = EXTREMES[fdp.ConsumeIntInRange(0, len(EXTREMES) - 1)]
+        elif op == 1:
+            del tokens[k]
+        elif op == 2:
+            tokens.insert(k, tokens[k])
+        elif op == 3:
+            tokens[k] = repr(fdp.ConsumeRegularFloat() if fdp.ConsumeBool() else fdp.ConsumeFloat()).encode()
+        else:
+            del tokens[k:]
+    return b" ".join(tokens)
+
+
 def text_model(data: bytes) -> None:
     try:
-        _core._read_model_text(data, "fuzz")
+        _core._read_model_text(_edited("text_model", data), "fuzz")
     except (RuntimeError, ValueError) as e:
         if type(e) not in (RuntimeError, ValueError):
             raise
@@ -94,7 +127,7 @@ def text_model(data: bytes) -> None:
 
 def text_samples(data: bytes) -> None:
     try:
-        t, x = _core._read_task_samples_text(data, "fuzz")
+        t, x = _core._read_task_samples_text(_edited("text_samples", data), "fuzz")
     except RuntimeError as e:
         if type(e) is not RuntimeError:
             raise
@@ -111,6 +144,15 @@ def main() -> None:
     if len(sys.argv) < 2 or sys.argv[1] not in TARGETS:
         sys.exit(__doc__)
     target = TARGETS[sys.argv[1]]
+    if target in (text_model, text_samples):  # the example files, as token lists (see _edited)
+        sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+        import make_seeds
+
+        seeds = os.path.join(WORK, "seeds")
+        make_seeds.main(seeds)
+        for kind in ("text_model", "text_samples"):
+            folder = os.path.join(seeds, kind)
+            TEXT_SEEDS[kind] = [open(os.path.join(folder, f), "rb").read().split() for f in sorted(os.listdir(folder))]
     with open(SEED_CSV, "rb") as f:  # the file a fuzzed samples trajectory may name
         head = b"".join(f.readlines()[:41])
     _write("samples.csv", head)
