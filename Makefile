@@ -136,7 +136,7 @@ SANITIZE_PYTESTS ?= tests/python/test_pkm_api.py tests/python/test_chain_api.py 
 TSAN_PYTESTS     ?= tests/python/test_batch_threads.py
 # (libstdc++ preloaded too: ASan's __cxa_throw interceptor must find it when it starts)
 ASAN_ENV = LD_PRELOAD="$$($(CXX) -print-file-name=libasan.so) $$($(CXX) -print-file-name=libstdc++.so)" PYTHONPATH=$(abspath build/sanitize/site) \
-           ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1
+           ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 SEAPKM_FUZZ_TIMEOUT=120
 TSAN_ENV = LD_PRELOAD="$$($(CXX) -print-file-name=libtsan.so) $$($(CXX) -print-file-name=libstdc++.so)" PYTHONPATH=$(abspath build/tsan/site) \
            TSAN_OPTIONS=halt_on_error=1
 

@@ -17,6 +17,8 @@ pytest.importorskip("atheris")
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 HARNESS = os.path.join(ROOT, "tests", "fuzz", "atheris_harness.py")
 # inputs per harness: a few seconds each on an idle machine
+# seconds one input may take before it counts as a hang (longer under the sanitizers: make test-sanitize)
+TIMEOUT = int(os.environ.get("SEAPKM_FUZZ_TIMEOUT", "20"))
 RUNS = {"model_yaml": 200, "trajectory_yaml": 400, "samples_csv": 200, "text_model": 3000, "text_samples": 3000}
 
 
@@ -34,7 +36,7 @@ def test_short_fuzz_run_finds_nothing(seeds, tmp_path, target):
     seed_dir = seeds / target
     assert any(seed_dir.iterdir()), f"no seeds for {target}"
     env = dict(os.environ, SEAPKM_FUZZ_WORK=str(tmp_path / "work"))
-    cmd = [sys.executable, HARNESS, target, "-seed=1", f"-runs={RUNS[target]}", "-timeout=20", "-rss_limit_mb=2048",
+    cmd = [sys.executable, HARNESS, target, "-seed=1", f"-runs={RUNS[target]}", f"-timeout={TIMEOUT}", "-rss_limit_mb=2048",
            "-max_len=16384", f"-artifact_prefix={tmp_path}/", str(corpus), str(seed_dir)]
     p = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=600)
     report = p.stderr[-4000:]
