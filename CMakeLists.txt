@@ -47,8 +47,17 @@ add_library(seapkm STATIC
   cpp/src/sea_feedforward.cpp
   cpp/src/task_forward_dynamics.cpp
   cpp/src/sea_simulator.cpp
-  cpp/src/text_format.cpp)
+  cpp/src/text_format.cpp
+  cpp/src/ups_lanes.cpp
+  cpp/src/ups_lanes_generic.cpp)
 add_library(seapkm::seapkm ALIAS seapkm)
+# the U-P-S lane kernels, one unit per instruction set, chosen at run time (cpp/src/ups_lanes.hpp)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_sources(seapkm PRIVATE cpp/src/ups_lanes_avx2.cpp cpp/src/ups_lanes_avx512.cpp)
+  set_source_files_properties(cpp/src/ups_lanes_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+  set_source_files_properties(cpp/src/ups_lanes_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx2;-mfma")
+  set_source_files_properties(cpp/src/ups_lanes.cpp PROPERTIES COMPILE_DEFINITIONS SEAPKM_LANES_X86)
+endif()
 target_include_directories(seapkm PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
   $<INSTALL_INTERFACE:include>)

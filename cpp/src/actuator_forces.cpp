@@ -4,6 +4,7 @@
 
 #include "seapkm/algorithm/inverse_dynamics_dt.hpp"
 #include "seapkm/algorithm/limb_inverse_kinematics.hpp"
+#include "ups_lanes_glue.hpp"
 
 namespace seapkm {
 
@@ -145,7 +146,10 @@ PkmStatus actuator_forces_impl(const PkmModel& model, PkmData& data, const PkmOp
   data.db = data.dW_p;
   data.d2b = data.d2W_p;
 
-  for (int l = 0; l < model.L; ++l) {
+  // a hexapod of six U-P-S limbs: all limbs at once as SIMD lanes (docs/performance.md "Limbs as
+  // SIMD lanes"); any limb the lanes cannot finish sends the sample through the scalar route
+  const bool lanes_done = Order >= 2 && solve_limbs_lanes(model, data, options);
+  for (int l = 0; l < model.L && !lanes_done; ++l) {
     // kinematics: position, then velocity .. snap
     PkmStatus s = limb_position_ik(model, data, l, options);
     if (s != PkmStatus::ok) return s;

@@ -9,6 +9,7 @@
 // parasitic motion), which the topology checks reject.
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -67,6 +68,10 @@ struct UpsGeometry {
   double prismatic_sign = 1.0;                // +1 if the P axis points from b to s
 };
 
+namespace lanes {
+struct LaneModel;  // the six U-P-S limbs as SIMD lanes (cpp/src/ups_lanes.hpp)
+}
+
 class PkmModel {
  public:
   // Validates everything, including the topology at home (model/pkm_topology.hpp); throws
@@ -100,6 +105,9 @@ class PkmModel {
   bool twist_space_square = false;
   std::vector<int> limb_dynamic_bodies;  // [L] 1 + index of the last limb body with mass (the outer
                                          //     massless bodies, e.g. of an S joint, are skipped)
+  // The six limbs' constants as SIMD lanes (seapkm/algorithm/simd.hpp); null unless the model is a
+  // hexapod of six U-P-S limbs of the same structure
+  std::shared_ptr<const lanes::LaneModel> lane_model;
   ChainModel task_chain;  // massless P_x P_y P_z R_x R_y R_z chain: task coordinates -> platform motion
   // Directions the limbs leave free that no task coordinate describes, allowed because the
   // platform carries no inertia along them (e.g. the end pin of a five-bar): [k] twists at home,
