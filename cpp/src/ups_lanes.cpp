@@ -168,7 +168,7 @@ std::shared_ptr<const lanes::LaneModel> make_lane_model(const PkmModel& model) {
   return m;
 }
 
-bool solve_limbs_lanes(const PkmModel& model, PkmData& data, const PkmOptions& options) noexcept {
+bool solve_limbs_lanes(const PkmModel& model, PkmData& data, const PkmOptions& options, bool full) noexcept {
   const SimdPath path = simd_path();
   if (path == SimdPath::scalar || model.lane_model == nullptr) return false;
   const lanes::LaneModel& m = *model.lane_model;
@@ -189,6 +189,7 @@ bool solve_limbs_lanes(const PkmModel& model, PkmData& data, const PkmOptions& o
   in.half_tolerance = 0.5 * options.newton_tolerance;
   in.max_condition = options.max_condition;
   in.check_limits = options.check_joint_limits ? 1 : 0;
+  in.full = full ? 1 : 0;
   switch (path) {
 #if defined(SEAPKM_LANES_X86)
     case SimdPath::avx512: lanes::solve_avx512(m, in, out); break;
@@ -201,17 +202,20 @@ bool solve_limbs_lanes(const PkmModel& model, PkmData& data, const PkmOptions& o
 
   const int nd = m.n_dyn, ka = m.actuated_joint;
   Matrix6X* qs[5] = {&data.q, &data.dq, &data.d2q, &data.d3q, &data.d4q};
+  const int orders = full ? 5 : 3;  // as the scalar route: the u-only call leaves d3q, d4q
   for (int l = 0; l < lanes::kLimbs; ++l) {
     ChainData& cd = data.limb[l];
-    for (int d = 0; d < 5; ++d)
+    for (int d = 0; d < orders; ++d)
       for (int k = 0; k < 6; ++k) (*qs[d])(k, l) = out.q[d][k][l];
     for (int k = 0; k < 6; ++k) {
       double* R = cd.C[k].R.data();
       for (int i = 0; i < 9; ++i) R[i] = out.C_R[k][i][l];
       for (int i = 0; i < 3; ++i) cd.C[k].r[i] = out.C_r[k][i][l];
       cd.Q[k] = out.Q[0][k][l];
-      cd.dQ[k] = out.Q[1][k][l];
-      cd.d2Q[k] = out.Q[2][k][l];
+      if (full) {
+        cd.dQ[k] = out.Q[1][k][l];
+        cd.d2Q[k] = out.Q[2][k][l];
+      }
     }
     for (int k = 0; k < nd; ++k)
       for (int i = 0; i < 6; ++i) cd.V[k][i] = out.V[k][i][l];
@@ -220,12 +224,15 @@ bool solve_limbs_lanes(const PkmModel& model, PkmData& data, const PkmOptions& o
     data.limb_condition[l] = out.cond[l];
     for (int i = 0; i < 6; ++i) {
       data.b[i] += out.w[0][i][l];
-      data.db[i] += out.w[1][i][l];
-      data.d2b[i] += out.w[2][i][l];
       data.A(i, l) = out.a[0][i][l];
-      data.dA(i, l) = out.a[1][i][l];
-      data.d2A(i, l) = out.a[2][i][l];
     }
+    if (full)
+      for (int i = 0; i < 6; ++i) {
+        data.db[i] += out.w[1][i][l];
+        data.d2b[i] += out.w[2][i][l];
+        data.dA(i, l) = out.a[1][i][l];
+        data.d2A(i, l) = out.a[2][i][l];
+      }
     data.theta[l] = data.q(ka, l);
     data.dtheta[l] = data.dq(ka, l);
     data.d2theta[l] = data.d2q(ka, l);

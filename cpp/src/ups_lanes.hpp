@@ -52,9 +52,11 @@ struct LaneInput {
   double half_tolerance = 0.0;     // the closed form is accepted below this pose residual
   double max_condition = 0.0;
   int check_limits = 1;
+  int full = 1;                    // 1: to d4q, d2u; 0: u only (to d2q, the twists to dV, W)
 };
 
-// Per-sample output of the lanes. ok[l] == 0: that limb needs the scalar route (unreachable,
+// Per-sample output of the lanes (u only: the derivatives beyond d2q, dQ, d2Q, dw, d2w, da, d2a
+// are zero). ok[l] == 0: that limb needs the scalar route (unreachable,
 // residual, joint limit, condition, non-finite), which then also reports the failure.
 struct LaneOutput {
   double q[5][6][kLanes];          // q, dq, d2q, d3q, d4q

@@ -178,6 +178,15 @@ struct angle {
   vd t, c, s;
 };
 inline angle make_angle(vd y, vd x) noexcept {
+#ifdef SEAPKM_LANES_EXACT_TRIG
+  angle a;
+  for (int i = 0; i < W; ++i) {
+    a.t[i] = __builtin_atan2(y[i], x[i]);
+    a.c[i] = __builtin_cos(a.t[i]);
+    a.s[i] = __builtin_sin(a.t[i]);
+  }
+  return a;
+#endif
   const vd r = vsqrt(x * x + y * y);
   const vl z = r == 0.0;
   return {vatan2(y, x), z ? bc(1.0) : x / r, z ? bc(0.0) : y / r};
@@ -498,6 +507,9 @@ void solve_group(const LaneModel& M, const LaneInput& in, LaneOutput& out, const
     }
   }
   split(mat_vec(Ji, dVp - jac_vec(dJ, dq, 5)), d2q);
+  const bool full = in.full != 0;  // else u only: kinematics to d2q, twists to dV, wrenches W
+  for (int k = 0; k < 6; ++k) d3q[k] = d4q[k] = bc(0.0);
+  if (full) {
   d2J[5] = zero6();
   {
     v6 Tt = d2q[5] * J[5];
@@ -517,6 +529,7 @@ void solve_group(const LaneModel& M, const LaneInput& in, LaneOutput& out, const
     }
   }
   split(mat_vec(Ji, ((d3Vp - 3.0 * jac_vec(dJ, d3q, 5)) - 3.0 * jac_vec(d2J, d2q, 5)) - jac_vec(d3J, dq, 5)), d4q);
+  }
 
   // ---- twists of the bodies with mass (twist_derivatives.cpp) ----
   const int nd = M.n_dyn;
@@ -535,6 +548,9 @@ void solve_group(const LaneModel& M, const LaneInput& in, LaneOutput& out, const
       const v6 aV = ad_screw(pr, ek, V[k]);
       dV[k] = Ainv(sdV) - q1 * aV;
       add_screw(pr, dV[k], ek, q2);
+      sV = V[k];
+      sdV = dV[k];
+      if (!full) continue;
       const v6 Ad_d2V_prev = base ? zero6() : Ainv(sd2V);
       d2V[k] = Ad_d2V_prev - ad_screw(pr, ek, (q2 * V[k] + (2.0 * q1) * dV[k]) + (q1 * q1) * aV);
       add_screw(pr, d2V[k], ek, q3);
@@ -543,8 +559,6 @@ void solve_group(const LaneModel& M, const LaneInput& in, LaneOutput& out, const
                         ((q3 * V[k] + (3.0 * q2) * dV[k]) + (2.0 * q1) * d2V[k]) +
                             ad_screw(pr, ek, (q1 * q1) * dV[k] + (2.0 * q1 * q2) * V[k]));
       add_screw(pr, d3V[k], ek, q4);
-      sV = V[k];
-      sdV = dV[k];
       sd2V = d2V[k];
       sd3V = d3V[k];
     }
@@ -564,10 +578,13 @@ void solve_group(const LaneModel& M, const LaneInput& in, LaneOutput& out, const
         I.d = ld3(M.com[k], o);
         for (int c = 0; c < 3; ++c)
           I.Theta.c[c] = {ld(M.Theta[k][3 * c] + o), ld(M.Theta[k][3 * c + 1] + o), ld(M.Theta[k][3 * c + 2] + o)};
-        const v6 MV = apply(I, V[k]), MdV = apply(I, dV[k]), Md2V = apply(I, d2V[k]);
+        const v6 MV = apply(I, V[k]), MdV = apply(I, dV[k]);
         Wk += MdV - ad_dual(V[k], MV);
-        dWk += (Md2V - ad_dual(V[k], MdV)) - ad_dual(dV[k], MV);
-        d2Wk += ((apply(I, d3V[k]) - ad_dual(V[k], Md2V)) - 2.0 * ad_dual(dV[k], MdV)) - ad_dual(d2V[k], MV);
+        if (full) {
+          const v6 Md2V = apply(I, d2V[k]);
+          dWk += (Md2V - ad_dual(V[k], MdV)) - ad_dual(dV[k], MV);
+          d2Wk += ((apply(I, d3V[k]) - ad_dual(V[k], Md2V)) - 2.0 * ad_dual(dV[k], MdV)) - ad_dual(d2V[k], MV);
+        }
       }
       Qf[0][k] = screw_dot(pr, ek, Wk);
       Qf[1][k] = screw_dot(pr, ek, dWk);
@@ -577,6 +594,10 @@ void solve_group(const LaneModel& M, const LaneInput& in, LaneOutput& out, const
       auto AT = [&](const v6& X) {
         return pr ? Ad_inv_transpose_apply_t(r_rel[k], X) : Ad_inv_transpose_apply(R_rel[k], r_rel[k], X);
       };
+      if (!full) {
+        Wo = AT(Wk);
+        continue;
+      }
       const v6 aW = ad_dual_screw(pr, ek, Wk);
       const v6 adW = ad_dual_screw(pr, ek, dWk);
       d2Wo = AT(((d2Wk - (2.0 * q1) * adW) + (q1 * q1) * ad_dual_screw(pr, ek, aW)) - q2 * aW);
@@ -598,13 +619,16 @@ void solve_group(const LaneModel& M, const LaneInput& in, LaneOutput& out, const
   };
   const v6 Qv = joint6(Qf[0]), dQv = joint6(Qf[1]), d2Qv = joint6(Qf[2]);
   const v6 w = mat_T_vec(Ji, Qv);
-  const v6 dw = mat_T_vec(Ji, dQv - JT(dJ, w));
-  const v6 d2w = mat_T_vec(Ji, (d2Qv - 2.0 * JT(dJ, dw)) - JT(d2J, w));
   const int ka = M.actuated_joint;
   v6 a;
   for (int c = 0; c < 6; ++c) set_comp(a, c, comp(Ji[c], ka));
-  const v6 da = -mat_T_vec(Ji, JT(dJ, a));
-  const v6 d2a = -mat_T_vec(Ji, 2.0 * JT(dJ, da) + JT(d2J, a));
+  v6 dw = zero6(), d2w = zero6(), da = zero6(), d2a = zero6();
+  if (full) {
+    dw = mat_T_vec(Ji, dQv - JT(dJ, w));
+    d2w = mat_T_vec(Ji, (d2Qv - 2.0 * JT(dJ, dw)) - JT(d2J, w));
+    da = -mat_T_vec(Ji, JT(dJ, a));
+    d2a = -mat_T_vec(Ji, 2.0 * JT(dJ, da) + JT(d2J, a));
+  }
 
   // ---- outputs ----
   for (int k = 0; k < 6; ++k) {
