@@ -199,13 +199,19 @@ inline angle rotation_angle(const v3& e, const v3& p, const v3& q) noexcept {
   return make_angle(dot(e, cross(pp, qq)), dot(pp, qq));
 }
 
-// near + (angle - near) reduced to [-pi, pi] (the reduction only where needed, as the scalar route)
+// near + remainder(angle - near, 2 pi), as the scalar route (which skips the remainder below pi).
+// For pi < |d| < 9 (< 3 pi) the remainder is d -+ 2 pi, and that subtraction is exact (Sterbenz:
+// |d| lies within a factor 2 of 2 pi), so it equals std::remainder; beyond that libm's.
 inline vd wrap_near(vd a, vd near) noexcept {
+  constexpr double kPi = 3.14159265358979323846, k2Pi = 2.0 * kPi, kOnce = 9.0;
   vd d = a - near;
-  const vl far = ~(vabs(d) < 3.14159265358979323846);
+  const vd ad = vabs(d);
+  const vl once = (ad > kPi) & (ad < kOnce);
+  d = once ? d - vcopysign(bc(k2Pi), d) : d;
+  const vl far = ~(ad < kOnce);
   if (any(far))
     for (int i = 0; i < W; ++i)
-      if (far[i]) d[i] = __builtin_remainder(d[i], 2.0 * 3.14159265358979323846);
+      if (far[i]) d[i] = __builtin_remainder(d[i], k2Pi);
   return near + d;
 }
 
