@@ -14,10 +14,11 @@ option(SEAPKM_BUILD_BENCHMARKS "Build the C++ benchmarks" OFF)
 option(SEAPKM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (make test-sanitize); the allocation-probe tests are left out" OFF)
 option(SEAPKM_NATIVE "Compile for the build machine's CPU (-march=native: AVX2/FMA where present); the binaries then run only on such CPUs" OFF)
 
-# Eigen: a system or user-given installation, else the headers of PyPI cmeel-eigen in the
-# running Python environment (so `pip install .` needs nothing else).
+# Eigen and yaml-cpp: system or user-given installations, else those of PyPI cmeel-eigen and
+# cmeel-yaml-cpp in the running Python environment (so `pip install .` needs nothing else).
 find_package(Eigen3 3.3 CONFIG QUIET)
-if(NOT Eigen3_FOUND)
+find_package(yaml-cpp 0.6 CONFIG QUIET)
+if(NOT Eigen3_FOUND OR NOT yaml-cpp_FOUND)
   find_package(Python 3.9 COMPONENTS Interpreter REQUIRED)
   execute_process(
     COMMAND "${Python_EXECUTABLE}" -c
@@ -25,6 +26,13 @@ if(NOT Eigen3_FOUND)
     OUTPUT_VARIABLE SEAPKM_CMEEL_PREFIX OUTPUT_STRIP_TRAILING_WHITESPACE)
   list(APPEND CMAKE_PREFIX_PATH ${SEAPKM_CMEEL_PREFIX})
   find_package(Eigen3 3.3 CONFIG REQUIRED)
+  find_package(yaml-cpp 0.6 CONFIG REQUIRED)
+endif()
+# the model file reader (cpp/src/model_yaml.cpp); yaml-cpp 0.8 names its target yaml-cpp::yaml-cpp
+if(TARGET yaml-cpp::yaml-cpp)
+  set(SEAPKM_YAML_CPP yaml-cpp::yaml-cpp)
+else()
+  set(SEAPKM_YAML_CPP yaml-cpp)
 endif()
 
 if(SEAPKM_SANITIZE)
@@ -47,12 +55,13 @@ add_library(seapkm STATIC
   cpp/src/sea_feedforward.cpp
   cpp/src/task_forward_dynamics.cpp
   cpp/src/sea_simulator.cpp
-  cpp/src/text_format.cpp)
+  cpp/src/text_format.cpp
+  cpp/src/model_yaml.cpp)
 add_library(seapkm::seapkm ALIAS seapkm)
 target_include_directories(seapkm PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
   $<INSTALL_INTERFACE:include>)
-target_link_libraries(seapkm PUBLIC Eigen3::Eigen)
+target_link_libraries(seapkm PUBLIC Eigen3::Eigen PRIVATE ${SEAPKM_YAML_CPP})
 target_compile_features(seapkm PUBLIC cxx_std_17)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(seapkm PRIVATE -Wall -Wextra)
@@ -75,6 +84,8 @@ if(SEAPKM_BUILD_PYTHON)
     python/bindings/sim_bindings.cpp
     python/bindings/csv_bindings.cpp)
   target_link_libraries(_core PRIVATE seapkm)
+  # cmeel-yaml-cpp's shared library, installed beside the package (site-packages/cmeel.prefix/lib)
+  set_target_properties(_core PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
   install(TARGETS _core LIBRARY DESTINATION seapkm)
   # the examples ship with the package (seapkm demo, seapkm examples copy DIR) from any folder
   install(DIRECTORY examples/models examples/trajectories examples/urdf DESTINATION seapkm/examples

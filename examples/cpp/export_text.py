@@ -1,9 +1,11 @@
-"""Write a seapkm model and task samples in the plain-text format read by the C++ library
-(cpp/include/seapkm/io/text_format.hpp), for C++ programs that do not parse YAML.
+"""Write task samples of a trajectory (and the model) in the plain-text formats read by the C++
+library (cpp/include/seapkm/io/text_format.hpp).
 
     python examples/cpp/export_text.py MODEL.yaml TRAJECTORY.yaml OUT_DIR [--rate HZ]
 
-writes OUT_DIR/model.txt and OUT_DIR/samples.txt (the trajectory resampled at --rate, default 1000 Hz).
+writes OUT_DIR/samples.txt (the trajectory resampled at --rate, default 1000 Hz), the input of the
+example consumer next to the model file itself (examples/cpp/main.cpp reads MODEL.yaml directly),
+and OUT_DIR/model.txt, the model in the older plain-text format the benchmarks read.
 """
 
 from __future__ import annotations

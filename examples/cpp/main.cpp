@@ -1,13 +1,14 @@
 // A 1 kHz feed-forward loop over a platform trajectory: per tick the SEA motor force tau from the
 // task coordinates and their derivatives, with seapkm's control-loop call.
 //
-//   control_loop MODEL.txt SAMPLES.txt [--every K] [--realtime]
+//   control_loop MODEL.yaml SAMPLES.txt [--every K] [--realtime]
 //
-// MODEL.txt and SAMPLES.txt are the plain-text model and task samples (seapkm/io/text_format.hpp)
-// written from the YAML files by examples/cpp/export_text.py (C++ has no YAML parser here):
+// MODEL.yaml is a model file (docs/formats.md), read by the library itself with the checks and
+// error messages of the Python package, e.g. examples/models/recupera_torso.yaml. SAMPLES.txt is
+// a stream of task samples (seapkm/io/text_format.hpp) written from a trajectory file:
 //   python examples/cpp/export_text.py examples/models/recupera_torso.yaml \
-//          examples/trajectories/torso_rehab.yaml out/   # out/model.txt, out/samples.txt at 1 kHz
-// Prints "t tau_1 .. tau_6" every K ticks (default 100) and a summary line. --realtime sleeps to
+//          examples/trajectories/torso_rehab.yaml out/   # out/samples.txt at 1 kHz
+// Prints "t tau_1 .. tau_n" every K ticks (default 100) and a summary line. --realtime sleeps to
 // each 1 ms tick as a real loop would; without it the ticks run back to back.
 #include <algorithm>
 #include <chrono>
@@ -21,7 +22,7 @@
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::fprintf(stderr, "usage: %s MODEL.txt SAMPLES.txt [--every K] [--realtime]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s MODEL.yaml SAMPLES.txt [--every K] [--realtime]\n", argv[0]);
     return 2;
   }
   int every = 100;
@@ -39,22 +40,15 @@ int main(int argc, char** argv) {
 
   // before the loop: everything that allocates (model, data, reading the files)
   seapkm::TaskSamples samples;
-  seapkm::PkmSpec spec;
+  std::optional<seapkm::ModelFile> file;
   try {
-    spec = seapkm::read_model_text(argv[1]);
+    file.emplace(seapkm::read_model_yaml(argv[1]));  // validates the model and its topology
     samples = seapkm::read_task_samples_text(argv[2]);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
+    std::fprintf(stderr, "error: %s\n", e.what());  // names the file and the field
     return 1;
   }
-  std::optional<seapkm::PkmModel> built;
-  try {
-    built.emplace(spec.build());  // validates the model and its topology
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "error: %s: %s\n", argv[1], e.what());
-    return 1;
-  }
-  const seapkm::PkmModel& model = *built;  // shared by all threads of a controller
+  const seapkm::PkmModel& model = file->model;  // shared by all threads of a controller
   if (samples.task_dof != model.task_dof) {
     std::fprintf(stderr, "error: %s has %d task coordinates per sample, the model %d\n", argv[2], samples.task_dof,
                  model.task_dof);

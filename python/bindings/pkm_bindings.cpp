@@ -13,6 +13,7 @@
 
 #include "common.hpp"
 #include "seapkm/algorithm/actuator_forces.hpp"
+#include "seapkm/io/model_yaml.hpp"
 
 namespace nb = nanobind;
 using namespace seapkm;
@@ -409,4 +410,21 @@ void bind_pkm(nb::module_& m) {
         const PkmData& d = s.data;
         return nb::make_tuple(Eigen::MatrixXd(d.H), Eigen::MatrixXd(d.dH), Eigen::MatrixXd(d.d2H));
       });
+
+  // The C++ model file reader (seapkm/io/model_yaml.hpp): a dict with the built PkmModel ("model")
+  // and the fields it does not keep; a broken file raises ValueError with the reader's message.
+  // Used by the tests that compare it with the Python loader (tests/python/test_model_yaml_cpp.py).
+  auto file_dict = [](ModelFile&& f) {
+    nb::dict d;
+    d["name"] = f.name;
+    d["task"] = f.task;
+    d["stroke"] = f.stroke;
+    d["force_limit"] = f.force_limit;
+    d["model"] = nb::cast(std::move(f.model));
+    return d;
+  };
+  m.def("read_model_yaml", [file_dict](const std::string& path) { return file_dict(read_model_yaml(path)); },
+        nb::arg("path"));
+  m.def("parse_model_yaml", [file_dict](const std::string& text) { return file_dict(parse_model_yaml(text)); },
+        nb::arg("text"));
 }

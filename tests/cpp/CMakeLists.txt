@@ -18,3 +18,5 @@ if(NOT SEAPKM_SANITIZE)
   target_link_libraries(seapkm_zero_allocation_tests PRIVATE seapkm GTest::gtest GTest::gtest_main Threads::Threads)
   gtest_discover_tests(seapkm_zero_allocation_tests DISCOVERY_TIMEOUT 60)
 endif()
+# the model-file tests read the shipped examples/models
+target_compile_definitions(seapkm_tests PRIVATE SEAPKM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -32,19 +32,9 @@
 
 #include "seapkm/algorithm/platform_motion.hpp"
 #include "seapkm/model/pkm_model.hpp"
+#include "seapkm/model/pkm_spec.hpp"
 
 namespace seapkm {
-
-// Everything needed to build a PkmModel.
-struct PkmSpec {
-  std::vector<LimbSpec> limbs;
-  PlatformSpec platform;
-  std::vector<ActuatorSpec> actuators;
-  Vector3 gravity = Vector3(0.0, 0.0, -9.81);
-  RedundancySpec redundancy;
-
-  PkmModel build() const { return PkmModel(limbs, platform, actuators, gravity, redundancy); }
-};
 
 // Samples of task coordinates and their first four derivatives.
 struct TaskSamples {
