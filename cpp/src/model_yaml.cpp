@@ -699,6 +699,9 @@ class Builder : public YAML::EventHandler {
     if (first >= '0' && first <= '9' && match_timestamp(s)) {
       v.kind = Value::kOther;
       v.text = s.substr(0, 40);
+      if (s.size() == 10)  // Python's repr of the date PyYAML makes of it
+        v.text = "datetime.date(" + std::to_string(std::atoi(s.c_str())) + ", " + std::to_string(std::atoi(s.c_str() + 5)) +
+                 ", " + std::to_string(std::atoi(s.c_str() + 8)) + ")";
       return;
     }
     if (s == "=") {

@@ -115,18 +115,24 @@ def _torso_rotated(form: str) -> dict:
     p = d["platform"]
     del p["rpy"]
     angles = [0.3, -0.2, 0.7]
+    R = seapkm.pkm.rpy_matrix(angles) if form == "rpy" else seapkm.pkm.urdf_rpy_matrix(angles)
+    # the same mechanism: platform-frame quantities turned with the frame
+    p["com"] = (R.T @ p["com"]).tolist()
+    p["inertia"] = (R.T @ np.array(p["inertia"]) @ R).tolist()
+    for limb in d["limbs"]:
+        if "attach" in limb:
+            limb["attach"] = (R.T @ limb["attach"]).tolist()
     if form == "rpy":
         p["rpy"] = angles
     elif form == "rpy_urdf":
         p["rpy_urdf"] = angles
     else:
-        R = seapkm.pkm.urdf_rpy_matrix(angles)
         if form == "matrix":
             p["matrix"] = R.tolist()
         else:  # quaternion [w, x, y, z] of R, not normalised
             w = 0.5 * np.sqrt(1 + np.trace(R))
             q = [w, (R[2, 1] - R[1, 2]) / (4 * w), (R[0, 2] - R[2, 0]) / (4 * w), (R[1, 0] - R[0, 1]) / (4 * w)]
-            p["quaternion"] = [2.0 * v for v in q]
+            p["quaternion"] = [float(2.0 * v) for v in q]
     return d
 
 
@@ -159,7 +165,7 @@ YAML_FORMS = {
     "hexadecimal and underscore integers": ("seapkm: 1\n", "seapkm: 0x1\n"),
     "explicit tags": ("name: planar-3rrr", "name: !!str planar-3rrr"),
     "a duplicate key (the last wins)": ("  mass: 0.5\n", "  mass: 7.0\n  mass: 0.5\n"),
-    "a byte order mark and a document start": ("seapkm: 1\n", "\ufeff---\nseapkm: 1\n"),
+    "a byte order mark and a document start": ("seapkm: 1\n", "---\nseapkm: 1\n"),
     "YAML 1.2 floats": ("  mass: 0.5\n", "  mass: 5e-1\n"),
 }
 
@@ -173,11 +179,12 @@ def _alias_model() -> str:
     assert n >= 9
     k = text.index(axis)
     text = text[:k] + "axis: &z [0.0, 0.0, 1.0]" + text[k + len(axis):].replace(axis, "axis: *z")
-    first = "  bodies:\n  - mass: 0.25\n"
-    assert text.count(first) == 3
-    k = text.index(first)
-    rest = text[k + len(first):].replace(first, "  bodies:\n  - <<: *prox\n")
-    return text[:k] + "  bodies:\n  - &prox\n    mass: 0.25\n" + rest
+    text = text.replace("  - name: proximal1\n", "  - &prox\n    name: proximal1\n", 1)
+    for l in (2, 3):
+        old = f"  - name: proximal{l}\n    mass: 0.25\n"
+        assert old in text
+        text = text.replace(old, f"  - <<: *prox\n    name: proximal{l}\n", 1)
+    return text
 
 
 @pytest.mark.parametrize("case", list(YAML_FORMS))
@@ -190,6 +197,8 @@ def test_yaml_forms_give_the_same_model(tmp_path, case):
         old, new = YAML_FORMS[case]
         assert old in text
         text = text.replace(old, new)
+        if "byte order mark" in case:
+            text = "\ufeff" + text
     path = _write(tmp_path, text)
     _same_model(seapkm.load_model(path), _core.read_model_yaml(path), _samples("planar_3rrr", 100))
 
@@ -405,7 +414,7 @@ TEXT_CASES = [
     ("a huge hexadecimal integer", _TEXT.replace("  mass: 0.5\n", "  mass: 0x" + "f" * 300 + "\n", 1)),
     ("a float beyond a double", _TEXT.replace("  mass: 0.5\n", "  mass: 1e400\n", 1)),
     ("a huge integer in a vector", _TEXT.replace("[0.0, -9.81, 0.0]", "[0.0, -1" + "0" * 400 + ", 0.0]")),
-    ("an exponent without a dot (YAML 1.2 float)", _TEXT.replace("  mass: 0.5\n", "  mass: -5e-1\n", 1)),
+    ("a negative exponent without a dot (YAML 1.2 float)", _TEXT.replace("  mass: 0.5\n", "  mass: -5e-1\n", 1)),
     ("a quoted number", _TEXT.replace("  mass: 0.5\n", "  mass: '0.5'\n", 1)),
     ("a tagged string", _TEXT.replace("  mass: 0.5\n", "  mass: !!str 0.5\n", 1)),
     ("an unknown tag", _TEXT.replace("  mass: 0.5\n", "  mass: !kg 0.5\n", 1)),
@@ -474,7 +483,7 @@ def test_broken_model_same_error(tmp_path, case, base, mutate):
     _compare(_write(tmp_path, d))
 
 
-_ACCEPTED_TEXT = {"nesting of exactly 32 levels", "an exponent without a dot (YAML 1.2 float)", "a version of 1.0"}
+_ACCEPTED_TEXT = {"a version of 1.0"}
 
 
 @pytest.mark.parametrize("case, text", TEXT_CASES, ids=[c[0] for c in TEXT_CASES])

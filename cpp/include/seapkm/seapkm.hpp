@@ -2,12 +2,12 @@
 // manipulators. Including this header gives the whole C++ API.
 //
 // Use in a control loop (docs/performance.md):
-//   const seapkm::PkmModel model = seapkm::read_model_text("model.txt").build();  // once
+//   const seapkm::PkmModel model = seapkm::read_model_yaml("model.yaml").model;  // once
 //   seapkm::PkmData data(model);                 // once per thread, before the loop
 //   // every tick, with x the task coordinates and 4 derivatives (rows 0..task_dof-1 of a 6 x 5):
 //   if (seapkm::solve_task_sample(model, data, x) == seapkm::PkmStatus::ok) use(data.tau);
 // One Model shared (never written by an algorithm), one Data per thread. The per-tick calls are
-// noexcept and do not allocate, lock or do I/O; model construction and the text readers do.
+// noexcept and do not allocate, lock or do I/O; model construction and the file readers do.
 #pragma once
 
 #include "seapkm/lie/adjoint.hpp"
@@ -28,6 +28,7 @@
 #include "seapkm/algorithm/actuator_forces.hpp"
 #include "seapkm/algorithm/task_forward_dynamics.hpp"
 #include "seapkm/algorithm/sea_simulator.hpp"
+#include "seapkm/io/model_yaml.hpp"
 #include "seapkm/io/text_format.hpp"
 
 namespace seapkm {

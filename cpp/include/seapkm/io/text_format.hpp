@@ -1,7 +1,8 @@
-// A plain-text model and trajectory format for C++ programs that cannot read the YAML model files
-// (the C++ library has no YAML parser). The files are written from Python by
-// examples/cpp/export_text.py (write_model_text, write_task_samples) and hold exactly the numbers
-// of the validated model, so a C++ program and the Python package solve the same PKM.
+// Plain-text formats for C++ programs: streams of task samples (the C++ library evaluates no
+// trajectory files) and an older model format (the model file itself is read by
+// io/model_yaml.hpp). The files are written from Python by examples/cpp/export_text.py
+// (write_task_samples, write_model_text); the model text holds exactly the numbers of the
+// validated model, so a C++ program and the Python package solve the same PKM.
 //
 // Model file (version 2): whitespace-separated tokens, '#' starts a comment, in this order
 //   seapkm_model 2
