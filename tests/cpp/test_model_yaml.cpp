@@ -221,8 +221,10 @@ TEST(ModelYaml, HugeNumbersAreRangeCheckedBeforeUse) {
     EXPECT_EQ(f.spec.platform.mass, value) << text;
   }
   // 2^64 and beyond: exact integers, rounded once to a double
-  const ModelFile f = parse_model_yaml(replaced(planar(), "  mass: 0.5\n", "  mass: 0x10000000000000000\n"));
-  EXPECT_EQ(f.spec.platform.mass, 18446744073709551616.0);
+  const ModelFile f = parse_model_yaml(planar() + "  stroke: 0x10000000000000001\n");
+  ASSERT_EQ(f.stroke.size(), 3u);
+  EXPECT_EQ(f.stroke[0], 18446744073709551616.0);
+  EXPECT_TRUE(f.force_limit.empty());
 }
 
 TEST(ModelYaml, RandomCorruptionsFailCleanly) {
