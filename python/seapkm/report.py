@@ -597,7 +597,17 @@ def _simulation_data(sim, model, note=""):
                                  {"name": f"{n} reference", "color": "#222222", "dash": True,
                                   "y": _round(sim.task_ref[pi, j])}]})
     plots += per_kind("u", "Spring force u = K (q_m − θ)", sim.u, "force")
-    plots += per_kind("tau", "Motor force τ (controller output)", sim.tau, "force")
+    tau_plots = per_kind("tau", "Motor force τ (controller output)", sim.tau, "force")
+    limit = getattr(model, "force_limit", None)
+    limit = None if limit is None else np.asarray(limit, float)
+    if limit is not None:
+        # the model's motor force limits (actuators.force_limit) dashed on the motor force plots
+        for plot, (kind, idx) in zip(tau_plots, groups):
+            for v in sorted({float(limit[i]) for i in idx if math.isfinite(limit[i])}):
+                for sign in (1.0, -1.0):
+                    plot["series"].append({"name": f"limit ±{v:g}", "color": "#7a1f1f", "dash": True,
+                                           "y": _round(np.full(len(pi), sign * v))})
+    plots += tau_plots
     plots += per_kind("qm", "Motor coordinate q_m (joint side)", sim.qm, "pos")
     plots += per_kind("dqm", "Motor rate dq_m", sim.dqm, "vel")
     for p in plots:
@@ -612,6 +622,11 @@ def _simulation_data(sim, model, note=""):
         tag = f" ({kind})" if len(groups) > 1 else ""
         summary += [(f"peak |u|{tag}", float(np.abs(sim.u[:, idx]).max()), UNITS[kind]["force"]),
                     (f"peak |τ|{tag}", float(np.abs(sim.tau[:, idx]).max()), UNITS[kind]["force"])]
+    if limit is not None:
+        # saturation: output samples with a motor force at its limit (to rounding)
+        at_limit = np.any(np.abs(sim.tau) >= limit[None, :] * (1.0 - 1e-9), axis=1)
+        summary.append(("output samples at the motor force limit", float(at_limit.sum()),
+                        f"of {N}" + (f", first at t = {float(t[np.argmax(at_limit)]):.4g} s" if at_limit.any() else "")))
     rows = []
     for i, (l, k) in enumerate(model.actuators):
         U = UNITS[kinds[i]]

@@ -434,3 +434,39 @@ def test_comparison_ranks_the_laws_as_the_planar_control_tests_say(comparison):
     assert "lost_at" in runs["rigid-feedforward (5 % mass error, offset)"].info
     assert runs["sea-feedforward (exact model)"].pos_err.max() < 1e-6
     assert late["flatness (5 % mass error, offset, noise)"] > 2 * late["flatness (5 % mass error, offset)"]
+
+
+def test_simulation_report_shows_the_motor_force_limit_and_its_saturation(tmp_path):
+    # a planar 3-RRR with actuators.force_limit under flatness through force-limited motors (the
+    # same limit, seapkm.hardware): the report of its tracking.csv draws the limit on the motor
+    # force plot and counts the output samples at it, as the file's tau columns say
+    import yaml
+
+    from seapkm.controllers import Reference, make_controller
+    from seapkm.hardware import HardwareController
+    from seapkm.report import read_tracking, write_simulation_report
+    from seapkm.simulate import simulate
+
+    model_path, traj_path = example_paths("planar_3rrr", "planar_3rrr_figure8")
+    with open(model_path) as f:
+        spec = yaml.safe_load(f)
+    spec["actuators"]["force_limit"] = 0.8  # N m; the figure-eight needs about 1 N m
+    model = seapkm.model_from_dict(spec)
+    traj = seapkm.load_trajectory(traj_path)
+    hw = HardwareController(make_controller("flatness", Reference(model, traj)), force_limit=0.8)
+    sim = simulate(model, traj, hw, hold=True, duration=1.0, rate=100, stop_error=None)
+    assert hw.saturated  # the limit is hit
+    sim.to_csv(str(tmp_path / "tracking.csv"))
+    write_simulation_report(str(tmp_path), read_tracking(str(tmp_path / "tracking.csv"), model), model)
+    data = _embedded(str(tmp_path / "report.html"))
+    cols = np.genfromtxt(tmp_path / "tracking.csv", delimiter=",", names=True)
+    tau = np.column_stack([cols[f"tau_{i}"] for i in (1, 2, 3)])
+    expected = int(np.sum(np.any(np.abs(tau) >= 0.8 * (1 - 1e-9), axis=1)))
+    assert 0 < expected < len(tau)
+    tile = next(r for r in data["summary"] if r["label"] == "output samples at the motor force limit")
+    assert tile["value"] == expected and f"of {len(tau)}" in tile["unit"]
+    first = cols["t"][np.argmax(np.any(np.abs(tau) >= 0.8 * (1 - 1e-9), axis=1))]
+    assert f"first at t = {first:.4g} s" in tile["unit"]
+    plot = next(p for p in data["plots"] if p["id"] == "tau")
+    limits = [s for s in plot["series"] if s["name"] == "limit ±0.8"]
+    assert len(limits) == 2 and {limits[0]["y"][0], limits[1]["y"][0]} == {0.8, -0.8}

@@ -281,8 +281,8 @@ def test_simulation_report_draws_the_simulated_mechanism(browser, tmp_path):
 
 LAYOUT_WIDTHS = (800, 1400)
 # the drawn mechanism (its limbs' colours in the screenshot) spans at least this fraction of the
-# 3D panel along the panel's limiting direction (measured: torso 0.70 / 0.71, planar 0.74 / 0.74 at
-# 800 / 1400 px)
+# 3D panel along the panel's limiting direction (measured: torso 0.75, planar 0.78 at both
+# widths; 0.66 and 0.76 before the fit left room for the texts only)
 MIN_FILL = 0.6
 # containers whose texts must not overlap each other
 TEXT_CONTAINERS = ("#chips", ".card-head", "#legend", ".plots-card .legend", ".plot h3", "#tiles", "#live",

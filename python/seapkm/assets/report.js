@@ -474,8 +474,10 @@
   function makePlot(spec, container, legendAbove) {
     var box = el("div", "plot"), h3 = el("h3", null, spec.title + " ");
     h3.appendChild(el("span", "u", "(" + spec.unit + ")"));
-    spec.series.forEach(function (s) {  // series that are not actuators get their own key
-      if (legendAbove || D.names.indexOf(s.name) >= 0) return;
+    var keyed = {};
+    spec.series.forEach(function (s) {  // series that are not actuators get their own key (once)
+      if (legendAbove || D.names.indexOf(s.name) >= 0 || keyed[s.name]) return;
+      keyed[s.name] = true;
       var k = el("span", "key"), ln = el("span", s.dash ? "line dash" : "line");
       ln.style.borderColor = s.color; k.appendChild(ln); k.appendChild(document.createTextNode(s.name));
       h3.appendChild(k);
