@@ -247,6 +247,8 @@ def test_example_report_view_and_plots(example_page):
     assert pg.locator("#model-actuators tr").count() == 1 + model.n_actuators
     for kind, unit in (("prismatic", "N/m"), ("revolute", "N m/rad")):
         assert (unit in params) == (kind in model.actuated_types), (kind, params)
+    # the 3D view's texts (limb names, colour bars: two for the mixed model) apart
+    assert _overlaps(pg.evaluate("window.seapkmReport.labels()"), tol=0.0) == []
     assert pg.console_errors == []
 
 
