@@ -625,8 +625,8 @@ def _simulation_data(sim, model, note=""):
     if limit is not None:
         # saturation: output samples with a motor force at its limit (to rounding)
         at_limit = np.any(np.abs(sim.tau) >= limit[None, :] * (1.0 - 1e-9), axis=1)
-        summary.append(("output samples at the motor force limit", float(at_limit.sum()),
-                        f"of {N}" + (f", first at t = {float(t[np.argmax(at_limit)]):.4g} s" if at_limit.any() else "")))
+        first = f", first at t = {float(t[np.argmax(at_limit)]):.4g} s" if at_limit.any() else ""
+        summary.append(("output samples at the motor force limit", float(at_limit.sum()), f"of {N}{first}"))
     rows = []
     for i, (l, k) in enumerate(model.actuators):
         U = UNITS[kinds[i]]
@@ -799,7 +799,8 @@ def run_metrics(sim, actuated_types, order: int = 5, integral: bool = True) -> d
     metrics = {"peak_pos": float(sim.pos_err.max()), "peak_rot": float(sim.rot_err.max()),
                "late_pos": float(sim.pos_err[late].max()), "late_rot": float(sim.rot_err[late].max()),
                "lost_at": sim.info.get("lost_at"),
-               "peak_tau": {str(kind): float(np.abs(sim.tau[:, idx]).max()) for kind, idx in kind_groups(actuated_types)}}
+               "peak_tau": {str(kind): float(np.abs(sim.tau[:, idx]).max())
+                            for kind, idx in kind_groups(actuated_types)}}
     metrics["decay"] = decay_rate(sim.t, sim.pos_err, order, integral)
     return metrics
 

@@ -297,7 +297,8 @@ _TEXT_BOXES_JS = """(sel) => Array.from(document.querySelectorAll(sel)).map((c) 
         if (!n.textContent.trim()) continue;
         const r = document.createRange(); r.selectNodeContents(n);
         for (const b of r.getClientRects()) if (b.width > 0 && b.height > 0)
-            out.push({node: k, text: n.textContent.trim().slice(0, 40), x0: b.left, y0: b.top, x1: b.right, y1: b.bottom});
+            out.push({node: k, text: n.textContent.trim().slice(0, 40),
+                      x0: b.left, y0: b.top, x1: b.right, y1: b.bottom});
         k++;
     }
     return out; })"""
@@ -311,7 +312,9 @@ def _overlaps(boxes, tol=0.5):
         for b in boxes[i + 1:]:
             if a.get("node", i) == b.get("node", -1) or a.get("kind") == b.get("kind") == "anchor":
                 continue
-            if min(a["x1"], b["x1"]) - max(a["x0"], b["x0"]) > tol and min(a["y1"], b["y1"]) - max(a["y0"], b["y0"]) > tol:
+            dx = min(a["x1"], b["x1"]) - max(a["x0"], b["x0"])
+            dy = min(a["y1"], b["y1"]) - max(a["y0"], b["y0"])
+            if dx > tol and dy > tol:
                 bad.append((a["text"], b["text"]))
     return bad
 
