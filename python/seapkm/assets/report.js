@@ -460,7 +460,7 @@
       });
     });
     sec.appendChild(lg);
-    var grid = el("div", "plots");
+    var grid = el("div", "plots fit");  // its few plots share the card's width
     sec.appendChild(grid);
     if (card.table) {  // the figures of each run
       var wrap = el("div", "table-wrap"), tab = el("table", "summary runs");
