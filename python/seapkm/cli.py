@@ -147,6 +147,7 @@ def _rows_json(rows) -> list:
 RESULT_FILES = {"csv": "results.csv", "parquet": "results.parquet"}
 # the files of a solve folder: an old folder's copies are not carried into a new one
 SOLVE_OUTPUTS = ("results.csv", "results.parquet", "model.yaml", "actuators.csv")
+SIMULATE_OUTPUTS = ("tracking.csv", "model.yaml", "saturation.csv")
 
 
 def _output_folder(path: str, outputs=()):
@@ -440,11 +441,17 @@ def cmd_simulate(args) -> int:
     except ValueError as e:  # e.g. an output rate that does not divide the control rate (rk4)
         raise UserError(str(e)) from None
     path = os.path.join(args.out, "tracking.csv")
-    with _output_folder(args.out, ("tracking.csv", "model.yaml")) as out:  # swapped into place whole
+    from seapkm.hardware import write_saturation_events
+
+    limit = getattr(controller, "force_limit", None)
+    outputs = ["tracking.csv", "model.yaml"] + (["saturation.csv"] if limit is not None else [])
+    with _output_folder(args.out, SIMULATE_OUTPUTS) as out:  # swapped into place whole
         try:
             sim.to_csv(os.path.join(out, "tracking.csv"))
             model.save(os.path.join(out, "model.yaml"))  # so that `seapkm report DIR` can draw the simulation
-            write_manifest(out, ["tracking.csv", "model.yaml"])
+            if limit is not None:  # every control tick at --force-limit, for the report
+                write_saturation_events(os.path.join(out, "saturation.csv"), controller.saturated, limit)
+            write_manifest(out, outputs)
         except OSError as e:
             raise UserError(f"{path}: cannot write ({e.strerror})", EXIT_OUTPUT) from None
     if args.json:

@@ -111,3 +111,47 @@ def perturbed_model(model: Pkm, mass_scale: float = 1.0, stiffness_scale=None) -
     spec["actuators"]["stiffness"] = (np.asarray(spec["actuators"]["stiffness"], float) * s).tolist()
     spec["name"] = f"{plant.name} (stiffness x{np.round(s, 4).tolist()})"
     return model_from_dict(spec, source=model.source)
+
+
+SATURATION_HEADER = "t,actuator,limit"
+
+
+def write_saturation_events(path: str, saturated, force_limit) -> None:
+    """saturation.csv of `seapkm simulate --force-limit`: one line per control tick and actuator
+    clipped at its limit, ``t`` (s), ``actuator`` (1-based, as the _i columns of tracking.csv) and
+    ``limit`` (N or N m); only the header when the limit was never hit. Written whole or not at all."""
+    from seapkm.io_utils import atomic_write_text
+
+    limit = np.asarray(force_limit, float)
+    lines = [SATURATION_HEADER] + [f"{t!r},{i + 1},{float(limit[i])!r}" for t, idx in saturated for i in idx]
+    atomic_write_text(path, "\n".join(lines) + "\n")
+
+
+def read_saturation_events(path: str, n_actuators: int):
+    """(t, actuator index 0-based, limit) arrays of a saturation.csv; ValueError naming the file
+    and line for anything else."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            header = f.readline().strip()
+            rows = []
+            for k, line in enumerate(f, start=2):
+                if len(rows) > 10_000_000:
+                    raise ValueError(f"{path}: more than 10^7 saturation events")
+                parts = line.strip().split(",")
+                try:
+                    t, i, lim = float(parts[0]), int(parts[1]), float(parts[2])
+                except (ValueError, IndexError):
+                    raise ValueError(f"{path}, line {k}: expected t,actuator,limit") from None
+                if len(parts) != 3 or not (np.isfinite(t) and np.isfinite(lim) and lim > 0) \
+                        or not 1 <= i <= n_actuators:
+                    raise ValueError(f"{path}, line {k}: expected a finite t, an actuator 1..{n_actuators} "
+                                     "and a positive limit")
+                rows.append((t, i - 1, lim))
+    except OSError as e:
+        raise ValueError(f"{path}: cannot read ({e.strerror})") from None
+    except UnicodeDecodeError:
+        raise ValueError(f"{path}: not UTF-8 text") from None
+    if header != SATURATION_HEADER:
+        raise ValueError(f"{path}: expected the header {SATURATION_HEADER!r}")
+    a = np.array(rows, float).reshape(-1, 3)
+    return a[:, 0], a[:, 1].astype(int), a[:, 2]

@@ -558,10 +558,11 @@ def read_tracking(path: str, model) -> TrackingTable:
     return TrackingTable({n: data[:, k] for k, n in enumerate(names)}, model, path)
 
 
-def _simulation_data(sim, model, note=""):
+def _simulation_data(sim, model, note="", saturation=None):
     """report.html data of a closed-loop simulation: the simulated mechanism, tracking errors,
     the plant's task coordinates against the reference, spring forces u, motor forces tau and
-    motor coordinates q_m (same page as a solve report)."""
+    motor coordinates q_m (same page as a solve report). saturation: (t, actuator, limit) arrays of
+    the control ticks clipped at `--force-limit` (saturation.csv), or None."""
     from seapkm.plots import UNITS, actuator_color, kind_groups
 
     t, N, n_a = sim.t, len(sim.t), sim.n_actuators
@@ -600,6 +601,10 @@ def _simulation_data(sim, model, note=""):
     tau_plots = per_kind("tau", "Motor force τ (controller output)", sim.tau, "force")
     limit = getattr(model, "force_limit", None)
     limit = None if limit is None else np.asarray(limit, float)
+    if limit is None and saturation is not None and len(saturation[0]):
+        # the simulated hardware's limits (--force-limit), known for the actuators that hit them
+        limit = np.full(n_a, np.inf)
+        limit[saturation[1]] = saturation[2]
     if limit is not None:
         # the model's motor force limits (actuators.force_limit) dashed on the motor force plots
         for plot, (kind, idx) in zip(tau_plots, groups):
@@ -622,6 +627,11 @@ def _simulation_data(sim, model, note=""):
         tag = f" ({kind})" if len(groups) > 1 else ""
         summary += [(f"peak |u|{tag}", float(np.abs(sim.u[:, idx]).max()), UNITS[kind]["force"]),
                     (f"peak |τ|{tag}", float(np.abs(sim.tau[:, idx]).max()), UNITS[kind]["force"])]
+    if saturation is not None:
+        ticks = np.unique(saturation[0])
+        hit = ", ".join(sim.names[i] for i in sorted(set(saturation[1].tolist())))
+        summary.append(("control ticks clipped at the motor force limit (--force-limit)", float(len(ticks)),
+                        f"first at t = {float(ticks[0]):.4g} s: {hit}" if len(ticks) else "never hit"))
     if limit is not None:
         # saturation: output samples with a motor force at its limit (to rounding)
         at_limit = np.any(np.abs(sim.tau) >= limit[None, :] * (1.0 - 1e-9), axis=1)
@@ -652,10 +662,11 @@ def _simulation_data(sim, model, note=""):
     }
 
 
-def write_simulation_report(folder: str, sim: TrackingTable, model, note: str = "") -> list[str]:
-    """report.html of a simulation folder (tracking.csv); returns the written path."""
+def write_simulation_report(folder: str, sim: TrackingTable, model, note: str = "", saturation=None) -> list[str]:
+    """report.html of a simulation folder (tracking.csv, and saturation.csv's events when given);
+    returns the written path."""
     html_path = os.path.join(folder, "report.html")
-    atomic_write_text(html_path, render_html(_simulation_data(sim, model, note)))
+    atomic_write_text(html_path, render_html(_simulation_data(sim, model, note, saturation)))
     return [html_path]
 
 
@@ -926,21 +937,28 @@ def report_from_folder(folder: str, model_path: str | None = None) -> int:
     if model_path == os.path.join(folder, "model.yaml"):
         from seapkm.io_utils import check_manifest
 
-        problem = check_manifest(folder, ["tracking.csv" if simulation else os.path.basename(csv_path),
-                                          "model.yaml"])
+        files = ["tracking.csv" if simulation else os.path.basename(csv_path), "model.yaml"]
+        if simulation and os.path.isfile(os.path.join(folder, "saturation.csv")):
+            files.append("saturation.csv")
+        problem = check_manifest(folder, files)
         if problem:
             raise UserError(f"{folder}: {problem}", EXIT_INPUT)
     model = load_model(model_path)  # ModelError: reported by the CLI as bad input
     try:
+        saturation = None
         if simulation:
             sim = read_tracking(tracking_path, model)
+            if os.path.isfile(os.path.join(folder, "saturation.csv")):
+                from seapkm.hardware import read_saturation_events
+
+                saturation = read_saturation_events(os.path.join(folder, "saturation.csv"), model.n_actuators)
         else:
             table = read_results(csv_path, model)
     except ValueError as e:
         raise UserError(str(e), EXIT_INPUT) from None
     try:
         if simulation:
-            paths = write_simulation_report(folder, sim, model, note="tracking.csv")
+            paths = write_simulation_report(folder, sim, model, note="tracking.csv", saturation=saturation)
         else:
             paths = write_report(folder, table, model)
     except OSError as e:

@@ -126,3 +126,47 @@ def test_plot_tracking_writes_a_png_comparing_controllers(tmp_path):
     plot_tracking(sims, str(path), title="torso")
     with open(path, "rb") as f:
         assert f.read(8) == b"\x89PNG\r\n\x1a\n"
+
+
+def test_force_limit_events_reach_the_report(tmp_path, capsys):
+    """--force-limit: saturation.csv lists every clipped control tick and actuator (in the manifest),
+    `seapkm report` counts them; tau in tracking.csv is at the limit where an event says so; a broken
+    file is refused naming its line, a changed one through the manifest."""
+    import json
+
+    from seapkm.io_utils import write_manifest
+
+    model, traj, _, offset, _, _ = _planar("planar_3rrr")
+    out = tmp_path / "sim"
+    code = main(["simulate", model, traj, "--controller", "flatness", "--offset", *offset, "--duration", "0.3",
+                 "--force-limit", "0.5", "--json", "--out", str(out)])
+    assert code == 0
+    summary = json.loads(capsys.readouterr().out)
+    header, events = _read_csv(out / "saturation.csv")
+    assert header == ["t", "actuator", "limit"]
+    ticks = np.unique(events[:, 0])
+    assert len(ticks) == summary["saturated_ticks"] > 0
+    assert np.all(events[:, 2] == 0.5) and set(events[:, 1].astype(int)) <= {1, 2, 3}
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert "saturation.csv" in json.dumps(manifest)
+    # the output samples (200 Hz here) that are control ticks with an event carry tau at the limit
+    th, track = _read_csv(out / "tracking.csv")
+    for t, i, lim in events:
+        row = np.flatnonzero(np.isclose(track[:, 0], t, atol=1e-12, rtol=0))
+        if len(row):
+            assert abs(track[row[0], th.index(f"tau_{int(i)}")]) == pytest.approx(lim, rel=1e-12)
+    assert main(["report", str(out)]) == 0
+    html = (out / "report.html").read_text()
+    assert "control ticks clipped at the motor force limit" in html
+    assert f'"value":{float(len(ticks))}' in html.replace(" ", "")
+    # hostile: a broken line, then the manifest no longer matching
+    text = (out / "saturation.csv").read_text()
+    (out / "saturation.csv").write_text(text + "0.1,9,0.5\n")
+    write_manifest(str(out), ["tracking.csv", "model.yaml", "saturation.csv"])
+    capsys.readouterr()
+    assert main(["report", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "saturation.csv, line" in err and "actuator 1..3" in err
+    (out / "saturation.csv").write_text(text.replace("0.5", "0.6", 1))
+    assert main(["report", str(out)]) == 2
+    assert "saturation.csv" in capsys.readouterr().err
