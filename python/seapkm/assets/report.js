@@ -82,15 +82,19 @@
   // actuator parameters of the model, each number with its unit
   function actuatorTable(table, spec) {
     var head = el("tr");
-    ["actuator", "joint"].concat(spec.columns).forEach(function (c) { head.appendChild(el("th", null, c)); });
+    (spec.head || ["actuator", "joint"]).concat(spec.columns).forEach(function (c) { head.appendChild(el("th", null, c)); });
     table.appendChild(head);
     spec.rows.forEach(function (r) {
-      var tr = el("tr"), name = el("td", "name"), sw = el("span", "swatch");
-      sw.style.background = r.color; name.appendChild(sw); name.appendChild(document.createTextNode(r.name));
+      var tr = el("tr"), name = el("td", "name"), sw = el("span", r.dash ? "swatch dash" : "swatch");
+      if (r.dash) sw.style.borderColor = r.color; else sw.style.background = r.color;
+      name.appendChild(sw); name.appendChild(document.createTextNode(r.name));
+      if (r.decay_note) tr.title = "decay rate: " + r.decay_note;
       tr.appendChild(name); tr.appendChild(el("td", "joint", r.joint));
-      r.cells.forEach(function (c) {
+      r.cells.forEach(function (c) {  // [value, unit] or [text, unit, note]
         var td = el("td", "v", typeof c[0] === "number" ? fmt(c[0], 4) : c[0]);
-        td.appendChild(el("span", "unit", " " + c[1])); tr.appendChild(td);
+        if (c[1]) td.appendChild(el("span", "unit", " " + c[1]));
+        if (c[2]) td.appendChild(el("span", "note", c[2]));
+        tr.appendChild(td);
       });
       table.appendChild(tr);
     });
@@ -191,19 +195,28 @@
 
   // zoom that makes the mechanism (all frames, seen from the default camera) fill the view;
   // computed once per canvas size, so orbiting does not change it
-  var fitCache = { w: 0, h: 0, zoom: 1 };
+  var fitCache = { w: 0, h: 0, zoom: 1 }, CY = 0.53;  // CY: the view's centre, a little below the middle
   function fitZoom(w, h) {
     if (fitCache.w === w && fitCache.h === h) return fitCache.zoom;
     var saved = { az: cam.az, el: cam.el, dist: cam.dist };
     cam.az = CAM0.az; cam.el = CAM0.el; cam.dist = CAM0.dist;
-    var proj = camera(w, h, 1), dx = 1e-9, dy = 1e-9, step = Math.max(1, Math.floor(NF / 40));
+    var proj = camera(w, h, 1), dl = 1e-9, dr = 1e-9, up = 1e-9, down = 1e-9, step = Math.max(1, Math.floor(NF / 40));
     for (var fr = 0; fr < NF; fr += step) {
       chains.forEach(function (c) {
-        c[fr].forEach(function (p) { var q = proj(p); dx = Math.max(dx, Math.abs(q[0] - w / 2)); dy = Math.max(dy, Math.abs(q[1] - h / 2)); });
+        c[fr].forEach(function (p) {
+          var q = proj(p);
+          dl = Math.max(dl, w / 2 - q[0]); dr = Math.max(dr, q[0] - w / 2);
+          up = Math.max(up, h * CY - q[1]); down = Math.max(down, q[1] - h * CY);
+        });
       });
     }
     cam.az = saved.az; cam.el = saved.el; cam.dist = saved.dist;
-    var zoom = Math.max(0.5, Math.min(4, Math.min(0.40 * w / dx, 0.37 * h / dy)));  // room for the text at the top
+    // all frames inside the panel, clear of the texts at the top (56 px) and of the colour bars at
+    // the right (their width), with a margin at the left and the bottom; 12 px more for the rings
+    var bars = 72 + 78 * (KINDS.length - 1), side = Math.max(0.1 * w, 24) + 12;
+    var zoom = Math.min((w / 2 - side) / dl, (w / 2 - Math.max(side, bars + 12)) / dr, (h * CY - 68) / up,
+                        (h * (1 - CY) - 24) / down);
+    zoom = Math.max(0.5, Math.min(4, zoom));
     fitCache = { w: w, h: h, zoom: zoom };
     return zoom;
   }
@@ -220,7 +233,7 @@
       var zc = Math.max(1e-6, d[0] * f[0] + d[1] * f[1] + d[2] * f[2]);
       var s = focal / zc;
       return [w / 2 + s * (d[0] * r[0] + d[1] * r[1] + d[2] * r[2]),
-              h * 0.5 - s * (d[0] * u[0] + d[1] * u[1] + d[2] * u[2]), zc, s];
+              h * CY - s * (d[0] * u[0] + d[1] * u[1] + d[2] * u[2]), zc, s];
     };
   }
   function lerp(a, b, k) { return [a[0] + k * (b[0] - a[0]), a[1] + k * (b[1] - a[1]), a[2] + k * (b[2] - a[2])]; }
@@ -295,14 +308,54 @@
       g.lineWidth = 6; g.strokeStyle = "rgba(5,8,14,0.9)"; g.stroke();
       g.lineWidth = 3.6; g.strokeStyle = forceColor(A.force[f][r.i], A.force_kind[r.i]); g.stroke();
     });
-    // limb names at the base anchors
-    g.fillStyle = "rgba(230,238,250,0.9)"; g.font = "600 12px system-ui, sans-serif";
-    for (l = 0; l < NL; l++) { var lp = proj(base[l]); g.fillText(D.limbs[l].name, lp[0] + 10, lp[1] + 16); }
-    KINDS.forEach(function (k, n) { colorBar(g, w, h, k, n); });
+    // the texts: header and colour bars first, then the limb names placed where they collide with
+    // none of them, nor with each other or a base anchor (sceneLabels: their boxes, for the tests)
+    sceneLabels = [];
     g.fillStyle = "rgba(235,242,252,0.95)"; g.font = "600 15px system-ui, sans-serif";
-    g.fillText("t = " + state.time.toFixed(2) + " s", 16, 26);
+    text(g, "t = " + state.time.toFixed(2) + " s", 16, 26, 15, "header");
     g.fillStyle = "rgba(200,212,232,0.7)"; g.font = "12px system-ui, sans-serif";
-    g.fillText("limbs in their colour · ring: actuator force u" + (TOP ? " · seen from above (xy plane)" : ""), 16, 45);
+    text(g, "limbs in their colour · ring: actuator force u" + (TOP ? " · seen from above (xy plane)" : ""), 16, 45, 12, "header");
+    KINDS.forEach(function (k, n) { colorBar(g, w, h, k, n); });
+    // a base anchor's dot, and its ring when the joint there is actuated: 11 px about it
+    var anchors = base.map(function (b, l) {
+      var q = proj(b);
+      return { text: D.limbs[l].name + " anchor", kind: "anchor", x0: q[0] - 11, y0: q[1] - 11, x1: q[0] + 11, y1: q[1] + 11 };
+    });
+    var bc = [0, 0];
+    anchors.forEach(function (a) { bc[0] += (a.x0 + a.x1) / 2 / NL; bc[1] += (a.y0 + a.y1) / 2 / NL; });
+    g.font = "600 12px system-ui, sans-serif";
+    for (l = 0; l < NL; l++) placeLabel(g, D.limbs[l].name, proj(base[l]), bc, anchors, w, h);
+    sceneLabels = sceneLabels.concat(anchors);
+  }
+  var sceneLabels = [];
+  function overlap(a, b) { return a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1; }
+  function text(g, str, x, y, size, kind) {  // fillText that records its box
+    var box = { text: str, kind: kind, x0: x, y0: y - 0.8 * size, x1: x + g.measureText(str).width, y1: y + 0.25 * size };
+    g.fillText(str, x, y); sceneLabels.push(box);
+    return box;
+  }
+  function placeLabel(g, str, p, centre, anchors, w, h) {
+    // candidates around the anchor, the first one pointing away from the base's centre on screen
+    var tw = g.measureText(str).width + 8, th = 16, a0 = Math.atan2(p[1] - centre[1], p[0] - centre[0]);
+    if (!isFinite(a0) || (p[0] === centre[0] && p[1] === centre[1])) a0 = Math.PI / 4;
+    var best = null;
+    [12, 24, 40, 60].some(function (r) {
+      return [0, 1, -1, 2, -2, 3, -3, 4].some(function (k) {
+        var a = a0 + k * Math.PI / 4, cx = p[0] + Math.cos(a) * (r + tw / 2), cy = p[1] + Math.sin(a) * (r + th / 2);
+        var box = { text: str, kind: "limb", x0: cx - tw / 2, y0: cy - th / 2, x1: cx + tw / 2, y1: cy + th / 2 };
+        if (!best) best = box;
+        if (box.x0 < 2 || box.y0 < 2 || box.x1 > w - 2 || box.y1 > h - 2) return false;
+        if (sceneLabels.some(function (o) { return overlap(o, box); })) return false;
+        if (anchors.some(function (o) { return overlap(o, box); })) return false;
+        best = box; return true;
+      });
+    });
+    g.fillStyle = "rgba(14,19,29,0.72)";
+    g.beginPath(); g.roundRect ? g.roundRect(best.x0, best.y0, best.x1 - best.x0, best.y1 - best.y0, 4)
+      : g.rect(best.x0, best.y0, best.x1 - best.x0, best.y1 - best.y0); g.fill();
+    g.fillStyle = "rgba(230,238,250,0.95)"; g.textBaseline = "middle";
+    g.fillText(str, best.x0 + 4, (best.y0 + best.y1) / 2 + 0.5); g.textBaseline = "alphabetic";
+    sceneLabels.push(best);
   }
   function niceStep(x) {
     var p = Math.pow(10, Math.floor(Math.log10(x))), r = x / p;
@@ -338,12 +391,13 @@
     for (var k = 0; k <= 20; k++) grad.addColorStop(k / 20, forceColor(fr[0] + (fr[1] - fr[0]) * k / 20, kind));
     g.fillStyle = grad; g.fillRect(x, y, bw, bh);
     g.strokeStyle = "rgba(255,255,255,0.5)"; g.lineWidth = 1; g.strokeRect(x + 0.5, y + 0.5, bw - 1, bh - 1);
+    sceneLabels.push({ text: "colour bar", kind: "bar", x0: x, y0: y, x1: x + bw, y1: y + bh });
     g.fillStyle = "rgba(225,232,245,0.9)"; g.font = "11px system-ui, sans-serif";
     for (k = 0; k <= 4; k++) {
       var v = fr[0] + (fr[1] - fr[0]) * k / 4, yy = y + bh - bh * k / 4;
-      g.fillText(fmt(v, 3), x + bw + 5, yy + 4);
+      text(g, fmt(v, 3), x + bw + 5, yy + 4, 11, "bar");
     }
-    g.fillText("u (" + A.force_units[kind] + ")", x - 4, y + bh + 16);
+    text(g, "u (" + A.force_units[kind] + ")", x - 4, y + bh + 16, 11, "bar");
   }
 
   // orbit and zoom
@@ -389,18 +443,41 @@
     head.appendChild(el("h2", null, card.title));
     if (card.hint) head.appendChild(el("span", "hint", card.hint));
     sec.appendChild(head);
-    var grid = el("div", "plots");
+    // one legend for the card's plots (their runs), outside the curves; a click hides a run
+    var seen = {}, lg = el("div", "legend static");
+    card.plots.forEach(function (spec) {
+      spec.series.forEach(function (s) {
+        if (seen[s.name]) return;
+        seen[s.name] = true;
+        var it = el("span", "item"), ln = el("span", s.dash ? "line dash" : "line");
+        if (s.dash) ln.style.borderColor = s.color; else ln.style.background = s.color;
+        it.appendChild(ln); it.appendChild(document.createTextNode(s.name));
+        it.addEventListener("click", function () {
+          state.hidden[s.name] = !state.hidden[s.name]; it.classList.toggle("off", !!state.hidden[s.name]);
+          plots.forEach(function (p) { p.cache = null; }); drawPlots();
+        });
+        lg.appendChild(it);
+      });
+    });
+    sec.appendChild(lg);
+    var grid = el("div", "plots fit");  // its few plots share the card's width
     sec.appendChild(grid);
+    if (card.table) {  // the figures of each run
+      var wrap = el("div", "table-wrap"), tab = el("table", "summary runs");
+      actuatorTable(tab, card.table); wrap.appendChild(tab); sec.appendChild(wrap);
+    }
     if (card.caption) sec.appendChild(el("p", "hint", card.caption));
     document.querySelector("main").insertBefore(sec, document.querySelector("section.details"));
-    card.plots.forEach(function (spec) { makePlot(spec, grid); });
+    card.plots.forEach(function (spec) { makePlot(spec, grid, true); });
   });
   D.plots.forEach(function (spec) { makePlot(spec, plotsDiv); });
-  function makePlot(spec, container) {
+  function makePlot(spec, container, legendAbove) {
     var box = el("div", "plot"), h3 = el("h3", null, spec.title + " ");
     h3.appendChild(el("span", "u", "(" + spec.unit + ")"));
-    spec.series.forEach(function (s) {  // series that are not actuators get their own key
-      if (D.names.indexOf(s.name) >= 0) return;
+    var keyed = {};
+    spec.series.forEach(function (s) {  // series that are not actuators get their own key (once)
+      if (legendAbove || D.names.indexOf(s.name) >= 0 || keyed[s.name]) return;
+      keyed[s.name] = true;
       var k = el("span", "key"), ln = el("span", s.dash ? "line dash" : "line");
       ln.style.borderColor = s.color; k.appendChild(ln); k.appendChild(document.createTextNode(s.name));
       h3.appendChild(k);
@@ -613,7 +690,8 @@
   window.addEventListener("resize", function () { plots.forEach(function (p) { p.cache = null; }); show(); });
 
   // for tests and the curious: the current state
-  window.seapkmReport = { state: state, seek: seek, play: setPlaying, camera: cam, view: A.view };
+  window.seapkmReport = { state: state, seek: seek, play: setPlaying, camera: cam, view: A.view,
+    labels: function () { return sceneLabels.slice(); } };
   seek(A.t[0]);
   setPlaying(!reduceMotion);
 })();
