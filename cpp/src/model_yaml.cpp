@@ -1119,12 +1119,15 @@ const Value* merge_fixed_joints(const Value* doc, Maker& make) {
   return out;
 }
 
-// R = Rx(r) Ry(p) Rz(y) (format order) or Rz(y) Ry(p) Rx(r) (URDF order): 3x3 products summed
-// over k in order
+// R = Rx(r) Ry(p) Rz(y) (format order) or Rz(y) Ry(p) Rx(r) (URDF order). Each element of a 3x3
+// product is accumulated as the BLAS kernels behind numpy's matmul do on x86-64 CPUs with FMA
+// (a0 b0, then two fused multiply-adds), so that the two loaders give the same rotation to the
+// last bit there; std::fma rounds once on every machine, so the C++ result itself never varies.
 Matrix3 mul3(const Matrix3& A, const Matrix3& B) {
   Matrix3 C;
   for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) C(i, j) = A(i, 0) * B(0, j) + A(i, 1) * B(1, j) + A(i, 2) * B(2, j);
+    for (int j = 0; j < 3; ++j)
+      C(i, j) = std::fma(A(i, 2), B(2, j), std::fma(A(i, 1), B(1, j), A(i, 0) * B(0, j)));
   return C;
 }
 

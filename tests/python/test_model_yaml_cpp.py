@@ -139,9 +139,11 @@ def _torso_rotated(form: str) -> dict:
 @pytest.mark.parametrize("form", ["rpy", "rpy_urdf", "quaternion", "matrix"])
 def test_platform_orientation_forms_give_the_same_model(tmp_path, form):
     path = _write(tmp_path, _torso_rotated(form))
-    # numpy's 3x3 products and sin/cos may round differently from the C++ ones (BLAS, FMA): the
-    # models agree to a few units in the last place, the forces to 1e-14 of their largest value
-    _same_model(seapkm.load_model(path), _core.read_model_yaml(path), _samples("recupera_torso", 100), rtol=1e-14)
+    # quaternion and matrix: the same scalar operations, bitwise. rpy and rpy_urdf: numpy's 3x3
+    # products go through BLAS, whose kernel may or may not fuse multiply-adds (the C++ reader does
+    # as x86-64 kernels with FMA do, and is bitwise equal on such CPUs); 1e-15 allows the other
+    rtol = 0.0 if form in ("quaternion", "matrix") else 1e-15
+    _same_model(seapkm.load_model(path), _core.read_model_yaml(path), _samples("recupera_torso", 100), rtol=rtol)
 
 
 def test_fixed_joints_merge_to_the_same_model(tmp_path):
@@ -155,6 +157,7 @@ def test_fixed_joints_merge_to_the_same_model(tmp_path):
     d["limbs"][1]["joints"].insert(0, {"type": "fixed"})
     d["limbs"][1]["bodies"].insert(0, {"mass": 3.0, "com": [0, 0, 0], "inertia": np.eye(3).tolist()})
     path = _write(tmp_path, d)
+    # elementwise numpy operations and one 3-term dot product (BLAS again): 1e-15 (bitwise here)
     _same_model(seapkm.load_model(path), _core.read_model_yaml(path), _samples("planar_3rrr", 100), rtol=1e-15)
 
 
