@@ -220,6 +220,7 @@ def cmd_solve(args) -> int:
             raise UserError(f"{path}: cannot write ({e.strerror})", EXIT_OUTPUT) from None
     # end to end: reading the files, evaluating the trajectory, solving, writing every file
     end_to_end = (time.perf_counter() - start) / max(results.n_samples, 1)
+    results.seconds_per_sample_end_to_end = end_to_end
     from seapkm.plausibility import model_warnings, result_warnings, trajectory_warnings
 
     warnings_found = model_warnings(model) + trajectory_warnings(traj) + result_warnings(model, results)
@@ -284,8 +285,12 @@ def summary_rows(results):
     rows += [
         ("worst limb condition number", results.limb_condition.max(), ""),
         ("worst actuation condition number", results.actuation_condition.max(), ""),
-        ("computation time per sample", results.seconds_per_sample * 1e6, "us"),
+        ("computation time per sample, solver (wall, all threads)", results.seconds_per_sample * 1e6, "us"),
     ]
+    end_to_end = getattr(results, "seconds_per_sample_end_to_end", None)
+    if end_to_end is not None:
+        rows.append(("computation time per sample, end to end (files, trajectory, solver, results)",
+                     end_to_end * 1e6, "us"))
     return rows
 
 

@@ -199,6 +199,7 @@ def run_demo(out_dir: str, compare_controllers: bool = True, example: str = "tor
     csv_path = os.path.join(out, "results.csv")
     try:
         results.to_csv(csv_path)
+        results.seconds_per_sample_end_to_end = (time.perf_counter() - start) / max(len(results.t), 1)
         # the model file as it was solved, so that `seapkm report DIR` finds it
         with open(model_path, "rb") as f:
             atomic_write_bytes(os.path.join(out, "model.yaml"), f.read())
@@ -212,6 +213,7 @@ def run_demo(out_dir: str, compare_controllers: bool = True, example: str = "tor
         print("writing the plots and report.html ...", flush=True)
         table = read_results(csv_path, model)
         table.seconds_per_sample = results.seconds_per_sample
+        table.seconds_per_sample_end_to_end = results.seconds_per_sample_end_to_end
         paths = write_report(out, table, model, note=f"{os.path.basename(traj_path)}", cards=cards)
         paths += extra_paths
     except OSError as e:
