@@ -219,8 +219,8 @@ std::string py_short(const Value* v) {
   if (out.cps <= 60 && !out.over) return out.s;
   // the first 57 code points, then "..."
   std::size_t i = 0;
-  for (int k = 0; k < 57; ++k) i += utf8_len(static_cast<unsigned char>(out.s[i]));
-  return out.s.substr(0, i) + "...";
+  for (int k = 0; k < 57 && i < out.s.size(); ++k) i += utf8_len(static_cast<unsigned char>(out.s[i]));
+  return out.s.substr(0, std::min(i, out.s.size())) + "...";
 }
 
 std::string py_str(const Value* v) { return v->kind == Value::kStr ? v->text : py_repr(v); }
