@@ -555,6 +555,12 @@ class Builder : public YAML::EventHandler {
     finish(v, anchor);
   }
 
+  // PyYAML refuses an anchor name given twice in a document (yaml-cpp would let the second win)
+  void OnAnchor(const YAML::Mark& mark, const std::string& name) override {
+    if (!anchor_names_.insert(name).second)
+      throw ModelError(at(mark.line, mark.column) + "found duplicate anchor '" + name.substr(0, 80) + "'");
+  }
+
   void OnAlias(const YAML::Mark& mark, YAML::anchor_t anchor) override {
     const auto it = anchors_.find(anchor);
     if (it == anchors_.end() || it->second == nullptr)  // still open: it contains the alias
@@ -783,6 +789,7 @@ class Builder : public YAML::EventHandler {
   std::deque<Value>& arena_;
   std::vector<Frame> stack_;
   std::map<YAML::anchor_t, const Value*> anchors_;
+  std::set<std::string> anchor_names_;
   const Value* root_ = nullptr;
   int documents_ = 0;
   std::size_t made_ = 0;
