@@ -2,8 +2,9 @@
 
 User mistakes are reported in one line on stderr without a traceback. Exit codes:
 0 success, 1 the computation failed (unreachable pose, limit, singularity), 2 bad input
-(usage, malformed or invalid files), 3 output could not be written, 130 interrupted (Ctrl-C),
-141 the output pipe was closed (`seapkm solve ... | head`).
+(usage, malformed or invalid files), 3 output could not be written, 4 an internal error (a bug:
+one line asking for a report; `seapkm --debug ...` shows the traceback), 130 interrupted
+(Ctrl-C), 141 the output pipe was closed (`seapkm solve ... | head`).
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import textwrap
 
 import numpy as np
 
-EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_OUTPUT = 0, 1, 2, 3
+EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_OUTPUT, EXIT_INTERNAL = 0, 1, 2, 3, 4
 EXIT_BROKEN_PIPE = 128 + 13  # the shell's code for a command ended by SIGPIPE
 
 EPILOG = textwrap.dedent("""\
@@ -28,8 +29,12 @@ EPILOG = textwrap.dedent("""\
       seapkm solve examples/models/planar_3rrr.yaml examples/trajectories/planar_3rrr_circle.yaml --out out/3rrr
       seapkm report out/3rrr                         # any PKM: planar, Delta, redundant (examples/models)
       seapkm solve MODEL TRAJ --out DIR --max-condition 1e4   # fail on samples near a singularity
+      seapkm solve MODEL TRAJ --out DIR --format parquet      # results.parquet (pip install 'seapkm[parquet]')
+      seapkm solve MODEL TRAJ --out DIR --strict              # plausibility warnings are errors (exit 1)
 
     files: docs/formats.md describes the model, trajectory and results formats.
+    exit codes: 0 done, 1 computation failed, 2 bad input, 3 output not written, 4 internal error
+    (a bug: please report it with the command line; --debug shows the traceback).
     """)
 
 
@@ -83,6 +88,17 @@ def _prepare_out_dir(path: str) -> str:
     return path
 
 
+def _check_out_parent(path: str) -> None:
+    """Fail early (exit 3) when --out's parent folder cannot be made."""
+    parent = os.path.dirname(os.path.abspath(path))
+    try:
+        os.makedirs(parent, exist_ok=True)
+    except OSError as e:
+        raise UserError(f"--out {path}: cannot create the results folder ({e.strerror})", EXIT_OUTPUT) from None
+    if os.path.lexists(path) and not os.path.isdir(path):
+        raise UserError(f"--out {path}: exists and is not a folder", EXIT_OUTPUT)
+
+
 def solve_with_progress(model, traj, options, label="solving", quiet=False):
     """Solve in chunks so a progress bar can be shown on a terminal (one C++ call per chunk)."""
     from seapkm.solve import Results, Solver
@@ -128,17 +144,59 @@ def _rows_json(rows) -> list:
     return [{"label": label, "value": _num(value), "unit": unit} for label, value, unit in rows]
 
 
+RESULT_FILES = {"csv": "results.csv", "parquet": "results.parquet"}
+# the files of a solve folder: an old folder's copies are not carried into a new one
+SOLVE_OUTPUTS = ("results.csv", "results.parquet", "model.yaml", "actuators.csv")
+SIMULATE_OUTPUTS = ("tracking.csv", "model.yaml", "saturation.csv")
+
+
+def _output_folder(path: str, outputs=()):
+    """io_utils.output_folder with its OSError as the one-line exit-3 error."""
+    import contextlib
+
+    from seapkm.io_utils import output_folder
+
+    @contextlib.contextmanager
+    def folder():
+        cm = output_folder(path, outputs)
+        try:
+            stage = cm.__enter__()
+        except OSError as e:
+            raise UserError(f"--out {path}: cannot create the results folder ({e.strerror})", EXIT_OUTPUT) from None
+        try:
+            yield stage
+        except BaseException:
+            if not cm.__exit__(*sys.exc_info()):
+                raise
+        else:
+            try:
+                cm.__exit__(None, None, None)
+            except OSError as e:
+                raise UserError(f"--out {path}: cannot put the results folder in place ({e.strerror})",
+                                EXIT_OUTPUT) from None
+
+    return folder()
+
+
 def cmd_solve(args) -> int:
     from seapkm.io_utils import write_actuator_table, write_manifest
 
     import time
 
-    from seapkm.solve import solve_to_csv
+    from seapkm.solve import solve_to_file
 
     start = time.perf_counter()
     model, traj = _load(args.model, args.trajectory)
-    out = _prepare_out_dir(args.out)
-    path = os.path.join(out, "results.csv")
+    if args.format == "parquet":
+        from seapkm.solve import require_pyarrow
+
+        try:
+            require_pyarrow("--format parquet")
+        except ImportError as e:
+            raise UserError(str(e)) from None
+    options = _options(args)
+    name = RESULT_FILES[args.format]
+    path = os.path.join(args.out, name)
     show = not (args.quiet or args.json) and sys.stderr.isatty()
 
     def progress(done, total):
@@ -148,23 +206,29 @@ def cmd_solve(args) -> int:
                 sys.stderr.write("\n")
             sys.stderr.flush()
 
-    try:
-        # streamed: one chunk in memory at a time, results.csv complete or absent
-        results = solve_to_csv(model, traj, path, _options(args), progress=progress)
-        model.save(os.path.join(out, "model.yaml"))  # so that `seapkm report DIR` needs nothing else
-        write_actuator_table(model, os.path.join(out, "actuators.csv"))
-        write_manifest(out, ["results.csv", "model.yaml", "actuators.csv"])  # last: the files are one set
-    except OSError as e:
-        raise UserError(f"{path}: cannot write ({e.strerror})", EXIT_OUTPUT) from None
+    # the whole folder is written under a temporary name and swapped into place at the end: a kill
+    # at any point leaves the old complete folder or the new one (io_utils.output_folder)
+    with _output_folder(args.out, SOLVE_OUTPUTS) as out:
+        try:
+            # streamed: one chunk in memory at a time
+            results = solve_to_file(model, traj, os.path.join(out, name), options, progress=progress,
+                                    format=args.format)
+            model.save(os.path.join(out, "model.yaml"))  # so that `seapkm report DIR` needs nothing else
+            write_actuator_table(model, os.path.join(out, "actuators.csv"))
+            write_manifest(out, [name, "model.yaml", "actuators.csv"])  # last: the files are one set
+        except OSError as e:
+            raise UserError(f"{path}: cannot write ({e.strerror})", EXIT_OUTPUT) from None
     # end to end: reading the files, evaluating the trajectory, solving, writing every file
     end_to_end = (time.perf_counter() - start) / max(results.n_samples, 1)
-    from seapkm.plausibility import model_warnings, result_warnings
+    results.seconds_per_sample_end_to_end = end_to_end
+    from seapkm.plausibility import model_warnings, result_warnings, trajectory_warnings
 
-    warnings_found = model_warnings(model) + result_warnings(model, results)
+    warnings_found = model_warnings(model) + trajectory_warnings(traj) + result_warnings(model, results)
     for w in warnings_found:
         print(f"seapkm solve: warning: {w}", file=sys.stderr)
     if args.json:
-        _print_json({"command": "solve", "results": path, "model": os.path.join(out, "model.yaml"),
+        _print_json({"command": "solve", "results": path, "model": os.path.join(args.out, "model.yaml"),
+                     "format": args.format,
                      "samples": results.n_samples, "seconds_per_sample": results.seconds_per_sample,
                      "seconds_per_sample_end_to_end": end_to_end, "warnings": warnings_found,
                      "task": list(model.task), "summary": _rows_json(summary_rows(results)),
@@ -172,7 +236,7 @@ def cmd_solve(args) -> int:
     elif not args.quiet:
         print(f"wrote {path}: {results.n_samples} samples, {results.seconds_per_sample * 1e6:.1f} us per sample "
               f"in the solver (all threads), {end_to_end * 1e6:.1f} us per sample end to end (files, trajectory, "
-              "solver, results.csv)")
+              f"solver, {name})")
         print_summary(results)
     if warnings_found and args.strict:
         print(f"seapkm solve: error: {len(warnings_found)} plausibility warning(s) and --strict", file=sys.stderr)
@@ -221,8 +285,12 @@ def summary_rows(results):
     rows += [
         ("worst limb condition number", results.limb_condition.max(), ""),
         ("worst actuation condition number", results.actuation_condition.max(), ""),
-        ("computation time per sample", results.seconds_per_sample * 1e6, "us"),
+        ("computation time per sample, solver (wall, all threads)", results.seconds_per_sample * 1e6, "us"),
     ]
+    end_to_end = getattr(results, "seconds_per_sample_end_to_end", None)
+    if end_to_end is not None:
+        rows.append(("computation time per sample, end to end (files, trajectory, solver, results)",
+                     end_to_end * 1e6, "us"))
     return rows
 
 
@@ -257,8 +325,14 @@ def cmd_check(args) -> int:
             info["trajectory"].update(ok=False, error=str(e), time=e.time)
             code = EXIT_FAILED
         else:
+            from seapkm.plausibility import model_warnings, result_warnings, trajectory_warnings
+
+            found = model_warnings(model) + trajectory_warnings(traj) + result_warnings(model, results)
             lines += _check_lines(model, results)
-            lines.append("trajectory OK: reachable, within limits, conditioning below the threshold")
+            lines += [f"  warning: {w}" for w in found]
+            lines.append("trajectory OK: reachable, within limits, conditioning below the threshold"
+                         + (f" ({len(found)} plausibility warning(s) above)" if found else ""))
+            info["trajectory"]["warnings"] = found
             info["trajectory"].update(
                 ok=True, actuators=_actuators_json(model, results),
                 limbs=[{"name": n, "worst_condition": _num(results.limb_condition[:, l].max())}
@@ -361,7 +435,7 @@ def cmd_simulate(args) -> int:
             controller, hold = HardwareController(law, seed=args.seed, **hardware), True
     except ValueError as e:
         raise UserError(str(e)) from None
-    out = _prepare_out_dir(args.out)
+    _check_out_parent(args.out)  # before a long simulation
     try:
         sim = simulate(model, traj, controller, plant_model=plant, duration=args.duration, offset=args.offset,
                        rtol=args.rtol, atol=args.atol, rate=args.rate, gains=gains, integrator=args.integrator,
@@ -371,13 +445,20 @@ def cmd_simulate(args) -> int:
         return EXIT_FAILED
     except ValueError as e:  # e.g. an output rate that does not divide the control rate (rk4)
         raise UserError(str(e)) from None
-    path = os.path.join(out, "tracking.csv")
-    try:
-        sim.to_csv(path)
-        model.save(os.path.join(out, "model.yaml"))  # so that `seapkm report DIR` can draw the simulation
-        write_manifest(out, ["tracking.csv", "model.yaml"])
-    except OSError as e:
-        raise UserError(f"{path}: cannot write ({e.strerror})", EXIT_OUTPUT) from None
+    path = os.path.join(args.out, "tracking.csv")
+    from seapkm.hardware import write_saturation_events
+
+    limit = getattr(controller, "force_limit", None)
+    outputs = ["tracking.csv", "model.yaml"] + (["saturation.csv"] if limit is not None else [])
+    with _output_folder(args.out, SIMULATE_OUTPUTS) as out:  # swapped into place whole
+        try:
+            sim.to_csv(os.path.join(out, "tracking.csv"))
+            model.save(os.path.join(out, "model.yaml"))  # so that `seapkm report DIR` can draw the simulation
+            if limit is not None:  # every control tick at --force-limit, for the report
+                write_saturation_events(os.path.join(out, "saturation.csv"), controller.saturated, limit)
+            write_manifest(out, outputs)
+        except OSError as e:
+            raise UserError(f"{path}: cannot write ({e.strerror})", EXIT_OUTPUT) from None
     if args.json:
         _print_json({"command": "simulate", "tracking": path, "model": os.path.join(out, "model.yaml"),
                      "samples": len(sim.t), "duration": _num(sim.t[-1] - sim.t[0]), "controller": sim.controller,
@@ -431,6 +512,8 @@ def build_parser() -> argparse.ArgumentParser:
         epilog=EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
+    p.add_argument("--debug", action="store_true",
+                   help="on an internal error (exit 4) show the Python traceback (also accepted after COMMAND)")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
 
     def solver_flags(sp):
@@ -444,15 +527,21 @@ def build_parser() -> argparse.ArgumentParser:
         g.add_argument("--json", action="store_true", help="print a machine-readable JSON summary instead of text")
 
     s = sub.add_parser("solve", help="solve a model along a trajectory and write results.csv",
-                       description="Solve MODEL along TRAJ; write DIR/results.csv (docs/formats.md).",
+                       description="Solve MODEL along TRAJ; write DIR/results.csv or DIR/results.parquet, "
+                       "model.yaml, actuators.csv and manifest.json (docs/formats.md).",
                        epilog="example: seapkm solve examples/models/recupera_torso.yaml "
                               "examples/trajectories/torso_rehab.yaml --out out/rehab")
     s.add_argument("model")
     s.add_argument("trajectory")
-    s.add_argument("--out", required=True, metavar="DIR")
+    s.add_argument("--out", required=True, metavar="DIR",
+                   help="the results folder: written whole under a temporary name beside it, then swapped into "
+                        "place (other files in it are kept)")
+    s.add_argument("--format", choices=list(RESULT_FILES), default="csv",
+                   help="results.csv (default) or results.parquet (the same columns, float64; needs pyarrow: "
+                        "pip install 'seapkm[parquet]'); both streamed chunk by chunk")
     s.add_argument("--strict", action="store_true",
-                   help="plausibility warnings (stroke, force limit, condition above 1e4, millimetre models) are "
-                        "errors (exit 1)")
+                   help="plausibility warnings (stroke, force limit, condition above 1e4, millimetre models, "
+                        "motion near the Nyquist limit, jumping samples; docs/reliability.md) are errors (exit 1)")
     solver_flags(s)
     output_flags(s)
     s.set_defaults(func=cmd_solve)
@@ -551,6 +640,9 @@ def build_parser() -> argparse.ArgumentParser:
     from seapkm.design_run import add_design_parser  # `seapkm design`: SEA design studies (docs/design.md)
 
     add_design_parser(sub)
+    for sp in sub.choices.values():  # `seapkm solve ... --debug` as well as `seapkm --debug solve ...`
+        sp.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                        help="on an internal error (exit 4) show the Python traceback")
     return p
 
 
@@ -588,6 +680,37 @@ def main(argv=None) -> int:
         # the reader went away (`seapkm solve ... | head`): stop quietly, as a SIGPIPE would
         _silence_stdout()
         return EXIT_BROKEN_PIPE
+    except Exception as e:  # noqa: BLE001 - a bug: one line (the traceback with --debug), exit 4
+        if getattr(args, "debug", False):
+            import traceback
+
+            traceback.print_exc(file=sys.stderr)
+        line = internal_error_line(args.command, e, sys.argv[1:] if argv is None else argv)
+        if getattr(args, "debug", False):
+            line = line.replace("; --debug shows the traceback", "")
+        print(line, file=sys.stderr)
+        return EXIT_INTERNAL
+
+
+def internal_error_line(command: str, error: BaseException, argv) -> str:
+    """One line for an unexpected exception: what failed (the innermost seapkm function, else the
+    innermost frame), a request for a bug report with the command line, the type and message."""
+    import shlex
+    import traceback
+
+    frames = traceback.extract_tb(error.__traceback__)
+    ours = [f for f in frames if f"{os.sep}seapkm{os.sep}" in f.filename] or frames
+    where = ""
+    if ours:
+        f = ours[-1]
+        where = f" in {os.path.basename(f.filename)}:{f.lineno} ({f.name})"
+    message = " ".join(str(error).split())  # one line whatever the message
+    if len(message) > 300:
+        message = message[:297] + "..."
+    cmd = " ".join(shlex.quote(str(a)) for a in ["seapkm", *argv])
+    return (f"seapkm {command}: internal error{where}: {type(error).__name__}"
+            f"{': ' + message if message else ''} -- please report this bug with the command line ({cmd}); "
+            "--debug shows the traceback")
 
 
 def _silence_stdout() -> None:
