@@ -247,6 +247,8 @@ def test_example_report_view_and_plots(example_page):
     assert pg.locator("#model-actuators tr").count() == 1 + model.n_actuators
     for kind, unit in (("prismatic", "N/m"), ("revolute", "N m/rad")):
         assert (unit in params) == (kind in model.actuated_types), (kind, params)
+    # the 3D view's texts (limb names, colour bars: two for the mixed model) apart
+    assert _overlaps(pg.evaluate("window.seapkmReport.labels()"), tol=0.0) == []
     assert pg.console_errors == []
 
 
@@ -281,8 +283,8 @@ def test_simulation_report_draws_the_simulated_mechanism(browser, tmp_path):
 
 LAYOUT_WIDTHS = (800, 1400)
 # the drawn mechanism (its limbs' colours in the screenshot) spans at least this fraction of the
-# 3D panel along the panel's limiting direction (measured: torso 0.70 / 0.71, planar 0.74 / 0.74 at
-# 800 / 1400 px)
+# 3D panel along the panel's limiting direction (measured: torso 0.75, planar 0.78 at both
+# widths; 0.66 and 0.76 before the fit left room for the texts only)
 MIN_FILL = 0.6
 # containers whose texts must not overlap each other
 TEXT_CONTAINERS = ("#chips", ".card-head", "#legend", ".plots-card .legend", ".plot h3", "#tiles", "#live",
@@ -295,7 +297,8 @@ _TEXT_BOXES_JS = """(sel) => Array.from(document.querySelectorAll(sel)).map((c) 
         if (!n.textContent.trim()) continue;
         const r = document.createRange(); r.selectNodeContents(n);
         for (const b of r.getClientRects()) if (b.width > 0 && b.height > 0)
-            out.push({node: k, text: n.textContent.trim().slice(0, 40), x0: b.left, y0: b.top, x1: b.right, y1: b.bottom});
+            out.push({node: k, text: n.textContent.trim().slice(0, 40),
+                      x0: b.left, y0: b.top, x1: b.right, y1: b.bottom});
         k++;
     }
     return out; })"""
@@ -309,7 +312,9 @@ def _overlaps(boxes, tol=0.5):
         for b in boxes[i + 1:]:
             if a.get("node", i) == b.get("node", -1) or a.get("kind") == b.get("kind") == "anchor":
                 continue
-            if min(a["x1"], b["x1"]) - max(a["x0"], b["x0"]) > tol and min(a["y1"], b["y1"]) - max(a["y0"], b["y0"]) > tol:
+            dx = min(a["x1"], b["x1"]) - max(a["x0"], b["x0"])
+            dy = min(a["y1"], b["y1"]) - max(a["y0"], b["y0"])
+            if dx > tol and dy > tol:
                 bad.append((a["text"], b["text"]))
     return bad
 
