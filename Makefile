@@ -74,7 +74,7 @@ clean:
 FUZZ_BUILD      ?= build/fuzz
 FUZZ_TIME       ?= 300
 FUZZ_SHORT_RUNS ?= 3000
-FUZZ_CXX_TARGETS ?= text_model text_samples
+FUZZ_CXX_TARGETS ?= text_model text_samples model_yaml
 FUZZ_PY_TARGETS  ?= model_yaml trajectory_yaml samples_csv text_model text_samples
 FUZZ_OPTS       = -timeout=10 -rss_limit_mb=2048 -max_len=16384 -print_final_stats=1
 .PHONY: fuzz fuzz-build fuzz-build-only fuzz-short test-sanitize-python test-sanitize-thread
