@@ -46,6 +46,10 @@ std::string replaced(std::string text, const std::string& from, const std::strin
   return text;
 }
 
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 bool starts_with(const std::string& s, const std::string& prefix) { return s.compare(0, prefix.size(), prefix) == 0; }
 
 const std::string& planar() {
@@ -140,7 +144,7 @@ TEST(ModelYaml, RefusesDeepNesting) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::string e = error_of("a: " + std::string(1000000, '['));
   EXPECT_NE(e.find("nested deeper than 32 levels"), std::string::npos) << e;
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 30.0);  // no hang (a loaded machine, sanitizers)
+  EXPECT_LT(seconds_since(t0), 30.0);  // only against a hang: sanitizer builds on a loaded machine
   // block nesting
   std::string block;
   for (int i = 0; i < 100; ++i) block += std::string(std::size_t(i), ' ') + "k:\n";
@@ -158,7 +162,7 @@ TEST(ModelYaml, BoundsAliasExpansion) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::string e = error_of(bomb);
   EXPECT_NE(e.find("the document expands to more than 1000000 values"), std::string::npos) << e;
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 30.0);  // no hang (a loaded machine, sanitizers)
+  EXPECT_LT(seconds_since(t0), 30.0);  // only against a hang: sanitizer builds on a loaded machine
   // a few aliases are fine (and give the same values)
   const std::string ok = replaced(planar(), "gravity: [0.0, -9.81, 0.0]", "gravity: &g [0.0, -9.81, 0.0]");
   EXPECT_EQ(error_of(ok), "");
@@ -213,7 +217,7 @@ TEST(ModelYaml, HugeNumbersAreRangeCheckedBeforeUse) {
             "platform.mass: a number too large for a double");
   EXPECT_EQ(error_of(replaced(planar(), "  mass: 0.5\n", "  mass: 0x" + std::string(100000, 'f') + "\n")),
             "platform.mass: a number too large for a double");
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 30.0);  // no hang (a loaded machine, sanitizers)
+  EXPECT_LT(seconds_since(t0), 30.0);  // only against a hang: sanitizer builds on a loaded machine
   // YAML 1.1 integers as PyYAML reads them: hexadecimal, octal, sexagesimal, underscores
   for (const auto& [text, value] : {std::pair<const char*, double>{"0x10", 16.0}, {"010", 8.0}, {"1:30", 90.0},
                                     {"1_000", 1000.0}, {"0b101", 5.0}, {"5e-1", 0.5}, {"+.5", 0.5}}) {
