@@ -101,7 +101,12 @@ def load(text: str):
     yaml.YAMLError (with a position where there is one)."""
     if len(text) > MAX_BYTES:
         raise yaml.YAMLError(f"the file is larger than {MAX_BYTES >> 20} MiB")
-    return yaml.load(text, Loader=_Loader)  # noqa: S506 (a SafeLoader subclass)
+    try:
+        return yaml.load(text, Loader=_Loader)  # noqa: S506 (a SafeLoader subclass)
+    except (ValueError, OverflowError, TypeError) as e:
+        # PyYAML's constructors raise these for scalars that match a tag but are not one (a date of
+        # month 13, "0b_"): malformed YAML like any other, not an internal error
+        raise yaml.YAMLError(f"a value that cannot be read as its YAML type ({type(e).__name__}: {e})") from None
 
 
 def read_text(path: str, max_bytes: int = MAX_BYTES) -> str:

@@ -29,7 +29,7 @@ def joint_spec(joint: dict, where: str) -> "_core.JointSpec":
         fail(where, "expected a mapping with 'type' and 'axis'")
     unknown = set(joint) - _JOINT_KEYS
     if unknown:
-        fail(f"{where}.{sorted(unknown)[0]}", "unknown field")
+        fail(f"{where}.{sorted(unknown, key=str)[0]}", "unknown field")
     spec = _core.JointSpec()
     kind = joint.get("type")
     if kind == "revolute":
@@ -58,7 +58,7 @@ def body_spec(body: dict, where: str) -> "_core.BodySpec":
         fail(where, "expected a mapping with 'mass'")
     unknown = set(body) - _BODY_KEYS
     if unknown:
-        fail(f"{where}.{sorted(unknown)[0]}", "unknown field")
+        fail(f"{where}.{sorted(unknown, key=str)[0]}", "unknown field")
     if "mass" not in body:
         fail(f"{where}.mass", "missing")
     spec = _core.BodySpec()

@@ -85,6 +85,8 @@ def merge_fixed_joints(spec: dict) -> dict:
         return spec
     spec = copy.deepcopy(spec)
     for l, limb in enumerate(spec["limbs"]):
+        if not isinstance(limb, dict):
+            continue  # the loader names the problem
         joints, bodies = limb.get("joints"), limb.get("bodies")
         if not isinstance(joints, list) or not isinstance(bodies, list) or len(bodies) != len(joints):
             continue  # the loader names the problem
@@ -97,7 +99,7 @@ def merge_fixed_joints(spec: dict) -> dict:
                 continue
             extra = set(j) - {"type", "name"}
             if extra:
-                fail(f"{where}.{sorted(extra)[0]}", "a fixed joint takes only 'type' and 'name'")
+                fail(f"{where}.{sorted(extra, key=str)[0]}", "a fixed joint takes only 'type' and 'name'")
             if not isinstance(b, dict):
                 fail(f"limbs[{l}].bodies[{k}]", "expected a mapping with 'mass'")
             if kept_b:

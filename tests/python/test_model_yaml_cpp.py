@@ -388,6 +388,8 @@ DICT_CASES = [
      lambda d: (d[L][1].__setitem__(J, [{"type": "fixed"}]), d[L][1].__setitem__(B, [{"mass": 1.0}]))),
     ("fixed joint then a broken joint (indices after the merge)", "planar_3rrr",
      _do(_fixed(0, 0), _set([L, 0, J, 3, "axis"], [1, 0]))),
+    ("keys of mixed types in a joint", "planar_3rrr", lambda d: d[L][0][J][0].update({1: 2, "zz": 3})),
+    ("a limb that is not a mapping beside a fixed joint", "planar_3rrr", _do(_fixed(0, 1), lambda d: d[L].append(5))),
 ]
 
 # (case id, text of the file: str or bytes)
@@ -425,6 +427,7 @@ TEXT_CASES = [
     ("a tagged string", _TEXT.replace("  mass: 0.5\n", "  mass: !!str 0.5\n", 1)),
     ("an unknown tag", _TEXT.replace("  mass: 0.5\n", "  mass: !kg 0.5\n", 1)),
     ("a date", _TEXT.replace("  mass: 0.5\n", "  mass: 2024-01-01\n", 1)),
+    ("an integer without digits", _TEXT.replace("  mass: 0.5\n", "  mass: 0b_\n", 1)),
     ("a null", _TEXT.replace("  mass: 0.5\n", "  mass: ~\n", 1)),
     ("an empty value", _TEXT.replace("  mass: 0.5\n", "  mass:\n", 1)),
     ("a sequence as a key", _TEXT + "? [1, 2]\n: 3\n"),

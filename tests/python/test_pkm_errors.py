@@ -191,6 +191,20 @@ def test_model_file_wrong_number_of_limbs(tmp_path):
     assert "limbs" in msg and "6" in msg and "5" in msg
 
 
+@pytest.mark.parametrize("value", ["2026-13-45", "0b_", "2026-02-30"])
+def test_model_file_scalar_that_its_yaml_type_cannot_hold(tmp_path, value):
+    """A scalar that matches a YAML type's pattern but is not one (a date of month 13, a binary
+    integer without digits): malformed YAML naming the file, never an internal error."""
+    path = write_model(tmp_path, torso_spec())
+    text = open(path, encoding="utf-8").read()
+    with open(path, "w", encoding="utf-8") as f:
+        f.write(text + f"notes: {value}\n")
+    with pytest.raises(seapkm.ModelError) as info:
+        seapkm.load_model(path)
+    msg = str(info.value)
+    assert msg.startswith(path) and "malformed YAML" in msg and "cannot be read as its YAML type" in msg, msg
+
+
 def test_model_file_unsupported_version(tmp_path):
     msg = load_error(tmp_path, lambda s: s.update(seapkm=2))
     assert "seapkm" in msg and "version" in msg
