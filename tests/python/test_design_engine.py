@@ -360,10 +360,13 @@ def _alive(pid):
 def test_ctrl_c_stops_cleanly_and_a_rerun_completes(folder):
     """Ctrl-C (SIGINT to the process group, as a terminal sends it) mid-study: exit code 130, one
     line, no process left behind; the rerun computes exactly the missing tasks."""
+    MOTIONS = 16
     long_dir = folder / "long_motions"
     long_dir.mkdir()
-    for k in range(8):
-        (long_dir / f"l{k}.yaml").write_text(yaml.safe_dump(_motion(k, duration=30.0, rate=1000)))
+    # long enough that the signal lands mid-study: with the hexapod's SIMD lanes a 30 s motion
+    # solves in about 0.15 s, and 8 of them could finish before the interruption took effect
+    for k in range(MOTIONS):
+        (long_dir / f"l{k}.yaml").write_text(yaml.safe_dump(_motion(k, duration=120.0, rate=1000)))
     study = _study(str(folder), motions_dir="long_motions")
     out = str(folder / "interrupted")
     proc = subprocess.Popen([sys.executable, "-m", "seapkm.cli", "design", study, "--out", out, "--workers", "2",
@@ -383,7 +386,7 @@ def test_ctrl_c_stops_cleanly_and_a_rerun_completes(folder):
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()
-    assert done_at_signal < 8, "the study finished before the interruption"
+    assert done_at_signal < MOTIONS, "the study finished before the interruption"
     assert proc.returncode == 130, err
     lines = [line for line in err.splitlines() if line.strip()]
     assert lines and lines[-1] == "seapkm design: interrupted", err
@@ -393,8 +396,8 @@ def test_ctrl_c_stops_cleanly_and_a_rerun_completes(folder):
         time.sleep(0.1)
     assert not any(_alive(p) for p in family), "worker processes left behind"
     written = len(_raw_keys(out)) // 45
-    assert written < 8
+    assert written < MOTIONS
     run = design(study, out, workers=2, progress=False, report=False)
-    assert run.stats.tasks_run == 8 - written
+    assert run.stats.tasks_run == MOTIONS - written
     keys = _raw_keys(out)
-    assert len(keys) == len(set(keys)) == 8 * 45
+    assert len(keys) == len(set(keys)) == MOTIONS * 45
