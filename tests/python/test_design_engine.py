@@ -360,18 +360,21 @@ def _alive(pid):
 def test_ctrl_c_stops_cleanly_and_a_rerun_completes(folder):
     """Ctrl-C (SIGINT to the process group, as a terminal sends it) mid-study: exit code 130, one
     line, no process left behind; the rerun computes exactly the missing tasks."""
-    MOTIONS = 16
+    MOTIONS = 12
     long_dir = folder / "long_motions"
     long_dir.mkdir()
-    # long enough that the signal lands mid-study: with the hexapod's SIMD lanes a 30 s motion
-    # solves in about 0.15 s, and 8 of them could finish before the interruption took effect
+    # long enough that the signal lands mid-study (with the hexapod's SIMD lanes a 30 s motion
+    # solves in about 0.15 s)
     for k in range(MOTIONS):
-        (long_dir / f"l{k}.yaml").write_text(yaml.safe_dump(_motion(k, duration=120.0, rate=1000)))
+        (long_dir / f"l{k}.yaml").write_text(yaml.safe_dump(_motion(k, duration=60.0, rate=1000)))
     study = _study(str(folder), motions_dir="long_motions")
     out = str(folder / "interrupted")
     proc = subprocess.Popen([sys.executable, "-m", "seapkm.cli", "design", study, "--out", out, "--workers", "2",
                              "--no-report"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True)
+                            start_new_session=True,
+                            # as from a terminal: a test run started in the background by a shell
+                            # without job control inherits SIGINT ignored, and Python keeps that
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         parts = results_folder(out)
         deadline = time.monotonic() + 90
