@@ -380,3 +380,30 @@ def lumped_platform_spec(spec: dict, limb: int = 0, body: int = 5) -> dict:
     p["com"] = [0.0, 0.0, 0.0]
     p["inertia"] = np.zeros((3, 3)).tolist()
     return s
+
+
+# A 100 s torso recording at 1 kHz (10^5 samples), for the bounded-memory tests of `seapkm solve`.
+LONG_RECORDING_YAML = ("seapkm: 1\nkind: sinusoid\nduration: 100.0\nrate: 1000\n"
+                       "amplitude: [0.01, 0.01, 0.01, 0.10, 0.15, 0.15]\nomega: [1.2, 1.5, 2.0, 1.0, 1.3, 0.9]\n")
+
+
+def solve_peak_rss_mb(tmp_path, *extra_args) -> float:
+    """Peak RSS [MB] of the installed `seapkm solve TORSO LONG_RECORDING --out tmp_path/out --quiet
+    EXTRA`, run by a fresh interpreter so that its children's peak is the command's alone; skips
+    without the command next to the interpreter."""
+    import subprocess
+    import sys
+
+    import pytest
+
+    exe = os.path.join(os.path.dirname(sys.executable), "seapkm")
+    if not os.path.exists(exe):
+        pytest.skip(f"no seapkm command next to {sys.executable}")
+    traj = tmp_path / "long.yaml"
+    traj.write_text(LONG_RECORDING_YAML, encoding="utf-8")
+    probe = ("import resource, subprocess, sys; subprocess.run(sys.argv[1:], check=True, stdout=subprocess.DEVNULL);"
+             " print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)")
+    run = subprocess.run([sys.executable, "-c", probe, exe, "solve", TORSO_MODEL, str(traj), "--out",
+                          str(tmp_path / "out"), "--quiet", *extra_args], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    return int(run.stdout.split()[-1]) / 1024

@@ -14,7 +14,7 @@ import pytest
 import yaml
 
 import seapkm
-from pkm_references import ROOT, TORSO_MODEL
+from pkm_references import ROOT, TORSO_MODEL, solve_peak_rss_mb
 from seapkm.cli import EXIT_FAILED, EXIT_INPUT, EXIT_OK, EXIT_OUTPUT, main
 from seapkm.plots import PLOT_FILES
 
@@ -519,20 +519,7 @@ def test_long_recording_streams_in_bounded_memory(tmp_path):
     """seapkm solve streams results.csv chunk by chunk: 10^5 torso samples (a 100 s session at
     1 kHz, a 150 MB file) with a peak RSS of the process far below what holding them took (about
     0.6 GB: 6.2 GB for 10^6 samples before streaming); measured 140 MB. Bound 350 MB."""
-    exe = os.path.join(os.path.dirname(sys.executable), "seapkm")
-    if not os.path.exists(exe):
-        pytest.skip(f"no seapkm command next to {sys.executable}")
-    traj = tmp_path / "long.yaml"
-    traj.write_text("seapkm: 1\nkind: sinusoid\nduration: 100.0\nrate: 1000\n"
-                    "amplitude: [0.01, 0.01, 0.01, 0.10, 0.15, 0.15]\nomega: [1.2, 1.5, 2.0, 1.0, 1.3, 0.9]\n",
-                    encoding="utf-8")
-    # a fresh interpreter runs the command, so its children's peak is the command's alone
-    probe = ("import resource, subprocess, sys; subprocess.run(sys.argv[1:], check=True, stdout=subprocess.DEVNULL);"
-             " print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)")
-    run = subprocess.run([sys.executable, "-c", probe, exe, "solve", TORSO_MODEL, str(traj), "--out",
-                          str(tmp_path / "out"), "--quiet"], capture_output=True, text=True, timeout=300)
-    assert run.returncode == 0, run.stderr
-    peak_mb = int(run.stdout.split()[-1]) / 1024
+    peak_mb = solve_peak_rss_mb(tmp_path)
     assert peak_mb < 350, f"peak RSS {peak_mb:.0f} MB"
     with open(tmp_path / "out" / "results.csv", encoding="utf-8") as f:
         n_lines = sum(1 for _ in f)

@@ -8,13 +8,11 @@ import builtins
 import hashlib
 import json
 import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
-from pkm_references import ROOT, TORSO_MODEL
+from pkm_references import ROOT, TORSO_MODEL, solve_peak_rss_mb
 from seapkm.cli import EXIT_INPUT, main
 
 pq = pytest.importorskip("pyarrow.parquet")
@@ -99,20 +97,7 @@ def test_without_pyarrow_the_flag_is_named(tmp_path, capsys, monkeypatch):
 def test_parquet_of_a_long_recording_in_bounded_memory(tmp_path):
     """10^5 torso samples to parquet: the peak RSS of the command stays at a chunk's worth (bound
     as the CSV test's, tests/python/test_cli.py); the file has 100001 rows."""
-    exe = os.path.join(os.path.dirname(sys.executable), "seapkm")
-    if not os.path.exists(exe):
-        pytest.skip(f"no seapkm command next to {sys.executable}")
-    traj = tmp_path / "long.yaml"
-    traj.write_text("seapkm: 1\nkind: sinusoid\nduration: 100.0\nrate: 1000\n"
-                    "amplitude: [0.01, 0.01, 0.01, 0.10, 0.15, 0.15]\nomega: [1.2, 1.5, 2.0, 1.0, 1.3, 0.9]\n",
-                    encoding="utf-8")
-    probe = ("import resource, subprocess, sys; subprocess.run(sys.argv[1:], check=True, stdout=subprocess.DEVNULL);"
-             " print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)")
-    run = subprocess.run([sys.executable, "-c", probe, exe, "solve", TORSO_MODEL, str(traj), "--out",
-                          str(tmp_path / "out"), "--quiet", "--format", "parquet"], capture_output=True, text=True,
-                         timeout=300)
-    assert run.returncode == 0, run.stderr
-    peak_mb = int(run.stdout.split()[-1]) / 1024
+    peak_mb = solve_peak_rss_mb(tmp_path, "--format", "parquet")
     assert peak_mb < 350, f"peak RSS {peak_mb:.0f} MB"
     meta = pq.ParquetFile(tmp_path / "out" / "results.parquet").metadata
     assert meta.num_rows == 100_001 and meta.num_row_groups == 6
