@@ -12,6 +12,7 @@ option(SEAPKM_BUILD_PYTHON "Build the Python module (set by pip install)" OFF)
 option(SEAPKM_BUILD_TESTS "Build the C++ tests" OFF)
 option(SEAPKM_BUILD_BENCHMARKS "Build the C++ benchmarks" OFF)
 option(SEAPKM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (make test-sanitize); the allocation-probe tests are left out" OFF)
+option(SEAPKM_UNITY_BUILD "Compile the library and the Python module as a few unity batches (the package build: each unit's share of Eigen and of the model headers is compiled once per batch, about 40 % less CPU); per-file units when OFF (incremental development builds)" OFF)
 option(SEAPKM_NATIVE "Compile for the build machine's CPU (-march=native: AVX2/FMA where present); the binaries then run only on such CPUs" OFF)
 
 # Eigen and yaml-cpp: system or user-given installations, else those of PyPI cmeel-eigen and
@@ -86,6 +87,10 @@ target_include_directories(seapkm PUBLIC
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(seapkm PUBLIC Eigen3::Eigen PRIVATE ${SEAPKM_YAML_CPP})
 target_compile_features(seapkm PUBLIC cxx_std_17)
+if(SEAPKM_UNITY_BUILD)
+  # two batches for two cores; the lane kernels have per-file options and stay separate units
+  set_target_properties(seapkm PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 9)
+endif()
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(seapkm PRIVATE -Wall -Wextra)
   # PUBLIC: Eigen's alignment of fixed-size members depends on the instruction set, so every
@@ -108,6 +113,9 @@ if(SEAPKM_BUILD_PYTHON)
     python/bindings/csv_bindings.cpp
     python/bindings/text_bindings.cpp)  # the text readers, for tests/fuzz
   target_link_libraries(_core PRIVATE seapkm)
+  if(SEAPKM_UNITY_BUILD)
+    set_target_properties(_core PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 3)
+  endif()
   # cmeel-yaml-cpp's shared library, installed beside the package (site-packages/cmeel.prefix/lib)
   set_target_properties(_core PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
   install(TARGETS _core LIBRARY DESTINATION seapkm)

@@ -1,5 +1,7 @@
 #include "seapkm/model/chain_model.hpp"
 
+#include "input_error.hpp"
+
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <sstream>
@@ -11,9 +13,7 @@ namespace {
 
 bool finite(const Vector3& v) { return v.allFinite(); }
 
-[[noreturn]] void fail(const std::string& where, const std::string& what) {
-  throw std::invalid_argument(where + ": " + what);
-}
+using detail::fail;
 
 }  // namespace
 

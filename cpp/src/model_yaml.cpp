@@ -38,7 +38,7 @@ namespace seapkm {
 
 namespace {
 
-[[noreturn]] void fail(const std::string& where, const std::string& what) { throw ModelError(where + ": " + what); }
+[[noreturn]] void fail_model(const std::string& where, const std::string& what) { throw ModelError(where + ": " + what); }
 
 // ------------------------------------------------------------------------------------------------
 // Values
@@ -805,20 +805,20 @@ const char* const kTaskNamesList[6] = {"x", "y", "z", "a", "b", "c"};
 // as_vector: a length-n float vector (NaN refused; inf only with allow_inf)
 std::vector<double> as_vector(const Value* v, std::size_t n, const std::string& where, bool allow_inf = false) {
   const std::string want = "expected " + std::to_string(n) + " numbers";
-  if (v->kind != Value::kSeq) fail(where, want);
-  if (v->items.size() != n) fail(where, want + ", got " + std::to_string(v->items.size()));
+  if (v->kind != Value::kSeq) fail_model(where, want);
+  if (v->items.size() != n) fail_model(where, want + ", got " + std::to_string(v->items.size()));
   for (const Value* item : v->items)
-    if (!is_number(item)) fail(where, want + ", got " + py_short(item));
+    if (!is_number(item)) fail_model(where, want + ", got " + py_short(item));
   for (const Value* item : v->items)
-    if (item->kind == Value::kInt && item->flag) fail(where, "a number too large for a double");
+    if (item->kind == Value::kInt && item->flag) fail_model(where, "a number too large for a double");
   std::vector<double> a(n);
   for (std::size_t i = 0; i < n; ++i) a[i] = v->items[i]->num;
   if (allow_inf) {
     for (double x : a)
-      if (std::isnan(x)) fail(where, "NaN value");
+      if (std::isnan(x)) fail_model(where, "NaN value");
   } else {
     for (std::size_t i = 0; i < n; ++i)
-      if (!std::isfinite(a[i])) fail(where, "non-finite value at index (" + std::to_string(i) + ",)");
+      if (!std::isfinite(a[i])) fail_model(where, "non-finite value at index (" + std::to_string(i) + ",)");
   }
   return a;
 }
@@ -855,23 +855,23 @@ Matrix3 as_matrix3(const Value* v, const std::string& where) {
     }
     std::size_t count = 0;
     for (std::size_t i = 0; i < v->text.size(); i += utf8_len(static_cast<unsigned char>(v->text[i]))) ++count;
-    if (count != 3) fail(where, want + ", got " + std::to_string(count) + " rows");
+    if (count != 3) fail_model(where, want + ", got " + std::to_string(count) + " rows");
     for (const Value& c : chars) rows.push_back(&c);
   } else {
-    fail(where, want);
+    fail_model(where, want);
   }
-  if (rows.size() != 3) fail(where, want + ", got " + std::to_string(rows.size()) + " rows");
+  if (rows.size() != 3) fail_model(where, want + ", got " + std::to_string(rows.size()) + " rows");
   Matrix3 M;
   for (int i = 0; i < 3; ++i) M.row(i) = as_vector3(rows[std::size_t(i)], where + "[" + std::to_string(i) + "]");
   return M;
 }
 
 double as_number(const Value* v, const std::string& where, bool nonnegative = false) {
-  if (!is_number(v)) fail(where, "expected a number, got " + py_short(v));
-  if (v->kind == Value::kInt && v->flag) fail(where, "a number too large for a double");
+  if (!is_number(v)) fail_model(where, "expected a number, got " + py_short(v));
+  if (v->kind == Value::kInt && v->flag) fail_model(where, "a number too large for a double");
   const double x = v->num;
-  if (!std::isfinite(x)) fail(where, "not finite");
-  if (nonnegative && !(x >= 0.0)) fail(where, "must be non-negative, got " + py_float(x));
+  if (!std::isfinite(x)) fail_model(where, "not finite");
+  if (nonnegative && !(x >= 0.0)) fail_model(where, "must be non-negative, got " + py_float(x));
   return x;
 }
 
@@ -882,20 +882,20 @@ std::string joined(const std::vector<std::string>& names) {
 }
 
 void check_keys(const Value* d, std::vector<std::string> allowed, const std::string& where) {
-  if (d->kind != Value::kMap) fail(where.empty() ? "model" : where, "expected a mapping");
+  if (d->kind != Value::kMap) fail_model(where.empty() ? "model" : where, "expected a mapping");
   std::sort(allowed.begin(), allowed.end());
   for (const auto& e : d->entries) {
     const bool ok = e.first->kind == Value::kStr &&
                     std::find(allowed.begin(), allowed.end(), e.first->text) != allowed.end();
     if (!ok)
-      fail(where.empty() ? py_str(e.first) : where + "." + py_str(e.first),
+      fail_model(where.empty() ? py_str(e.first) : where + "." + py_str(e.first),
            "unknown field (allowed: " + joined(allowed) + ")");
   }
 }
 
 const Value* require(const Value* d, const char* key, const std::string& where) {
   const Value* v = get(d, key);
-  if (!v) fail(where.empty() ? std::string(key) : where + "." + key, "missing");
+  if (!v) fail_model(where.empty() ? std::string(key) : where + "." + key, "missing");
   return v;
 }
 
@@ -914,7 +914,7 @@ bool is_str(const Value* v, const char* s) { return v && v->kind == Value::kStr 
 
 std::vector<std::string> task_names(const Value* v, const std::string& where) {
   if (v->kind != Value::kSeq || v->items.empty())
-    fail(where, "expected a list of task coordinates, an ordered subset of [x, y, z, a, b, c]");
+    fail_model(where, "expected a list of task coordinates, an ordered subset of [x, y, z, a, b, c]");
   std::vector<int> idx;
   std::vector<std::string> names;
   for (const Value* name : v->items) {
@@ -922,36 +922,36 @@ std::vector<std::string> task_names(const Value* v, const std::string& where) {
     if (name->kind == Value::kStr)
       for (int i = 0; i < 6; ++i)
         if (name->text == kTaskNamesList[i]) k = i;
-    if (k < 0) fail(where, "unknown task coordinate " + py_short(name) + " (allowed: x, y, z, a, b, c)");
+    if (k < 0) fail_model(where, "unknown task coordinate " + py_short(name) + " (allowed: x, y, z, a, b, c)");
     idx.push_back(k);
     names.push_back(name->text);
   }
   for (std::size_t i = 1; i < idx.size(); ++i)
     if (idx[i] <= idx[i - 1])
-      fail(where, "task coordinates must be distinct and in the order x, y, z, a, b, c, got " + py_repr(v));
+      fail_model(where, "task coordinates must be distinct and in the order x, y, z, a, b, c, got " + py_repr(v));
   return names;
 }
 
 // chain.joint_spec
 JointSpec joint_spec(const Value* j, const std::string& where) {
-  if (j->kind != Value::kMap) fail(where, "expected a mapping with 'type' and 'axis'");
+  if (j->kind != Value::kMap) fail_model(where, "expected a mapping with 'type' and 'axis'");
   static const std::vector<std::string> keys = {"type", "axis", "point", "limits", "actuated", "name"};
-  if (const Value* k = first_unknown(j, keys)) fail(where + "." + py_str(k), "unknown field");
+  if (const Value* k = first_unknown(j, keys)) fail_model(where + "." + py_str(k), "unknown field");
   JointSpec s;
   const Value* kind = get(j, "type");
   if (is_str(kind, "revolute")) {
     s.type = JointType::revolute;
     const Value* point = get(j, "point");
-    if (!point) fail(where + ".point", "missing (a revolute joint needs a point on its axis)");
+    if (!point) fail_model(where + ".point", "missing (a revolute joint needs a point on its axis)");
     s.point = as_vector3(point, where + ".point");
   } else if (is_str(kind, "prismatic")) {
     s.type = JointType::prismatic;
     if (const Value* point = get(j, "point")) as_vector3(point, where + ".point");
   } else {
-    fail(where + ".type", "expected 'revolute' or 'prismatic', got " + (kind ? py_repr(kind) : std::string("None")));
+    fail_model(where + ".type", "expected 'revolute' or 'prismatic', got " + (kind ? py_repr(kind) : std::string("None")));
   }
   const Value* axis = get(j, "axis");
-  if (!axis) fail(where + ".axis", "missing");
+  if (!axis) fail_model(where + ".axis", "missing");
   s.axis = as_vector3(axis, where + ".axis");
   const Value* limits = get(j, "limits");
   if (limits && limits->kind != Value::kNull) {
@@ -964,21 +964,21 @@ JointSpec joint_spec(const Value* j, const std::string& where) {
 
 // chain.body_spec
 BodySpec body_spec(const Value* b, const std::string& where) {
-  if (b->kind != Value::kMap) fail(where, "expected a mapping with 'mass'");
+  if (b->kind != Value::kMap) fail_model(where, "expected a mapping with 'mass'");
   static const std::vector<std::string> keys = {"mass", "com", "inertia", "name"};
-  if (const Value* k = first_unknown(b, keys)) fail(where + "." + py_str(k), "unknown field");
+  if (const Value* k = first_unknown(b, keys)) fail_model(where + "." + py_str(k), "unknown field");
   const Value* mass = get(b, "mass");
-  if (!mass) fail(where + ".mass", "missing");
+  if (!mass) fail_model(where + ".mass", "missing");
   BodySpec s;
   s.mass = as_single(mass, where + ".mass");
   const Value* com = get(b, "com");
   if (s.mass != 0.0 || com) {
-    if (!com) fail(where + ".com", "missing");
+    if (!com) fail_model(where + ".com", "missing");
     s.com = as_vector3(com, where + ".com");
   }
   const Value* inertia = get(b, "inertia");
   if (s.mass != 0.0 || inertia) {
-    if (!inertia) fail(where + ".inertia", "missing");
+    if (!inertia) fail_model(where + ".inertia", "missing");
     s.inertia = as_matrix3(inertia, where + ".inertia");
   }
   return s;
@@ -1024,7 +1024,7 @@ const Value* merged_body(const Value* a, const Value* b, const std::string& wher
   const std::string names[2] = {where, where + " (fixed)"};
   for (int k = 0; k < 2; ++k) {
     const Value* body = bodies[k];
-    if (body->kind != Value::kMap) fail(names[k], "expected a mapping with 'mass'");
+    if (body->kind != Value::kMap) fail_model(names[k], "expected a mapping with 'mass'");
     const Value* mass = get(body, "mass");
     props[k].m = mass ? as_number(mass, names[k] + ".mass", true) : 0.0;
     const Value* com = get(body, "com");
@@ -1100,12 +1100,12 @@ const Value* merge_fixed_joints(const Value* doc, Maker& make) {
         continue;
       }
       if (const Value* extra = first_unknown(j, {"type", "name"}))
-        fail(lw + ".joints[" + std::to_string(k) + "]." + py_str(extra), "a fixed joint takes only 'type' and 'name'");
-      if (b->kind != Value::kMap) fail(lw + ".bodies[" + std::to_string(k) + "]", "expected a mapping with 'mass'");
+        fail_model(lw + ".joints[" + std::to_string(k) + "]." + py_str(extra), "a fixed joint takes only 'type' and 'name'");
+      if (b->kind != Value::kMap) fail_model(lw + ".bodies[" + std::to_string(k) + "]", "expected a mapping with 'mass'");
       if (!kept_b.empty())
         kept_b.back() = merged_body(kept_b.back(), b, lw + ".bodies[" + std::to_string(long(k) - 1) + "]", make);
     }
-    if (kept_j.empty()) fail(lw + ".joints", "only fixed joints: a limb needs at least one moving joint");
+    if (kept_j.empty()) fail_model(lw + ".joints", "only fixed joints: a limb needs at least one moving joint");
     Value* nj = make.node(Value::kSeq);
     nj->items = kept_j;
     Value* nb = make.node(Value::kSeq);
@@ -1155,7 +1155,7 @@ Matrix3 platform_orientation(const Value* p) {
   if (given.size() > 1) {
     std::string s;
     for (const auto& g : given) s += (s.empty() ? "" : " and ") + g;
-    fail("platform", "give one orientation, not " + s);
+    fail_model("platform", "give one orientation, not " + s);
   }
   if (given.empty()) return Matrix3::Identity();
   const std::string& key = given[0];
@@ -1169,7 +1169,7 @@ Matrix3 platform_orientation(const Value* p) {
   if (key == "quaternion") {
     const std::vector<double> q = as_vector(v, 4, where);
     const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-    if (!(norm > 1e-9)) fail(where, "a zero quaternion");
+    if (!(norm > 1e-9)) fail_model(where, "a zero quaternion");
     const double w = q[0] / norm, x = q[1] / norm, y = q[2] / norm, z = q[3] / norm;
     Matrix3 R;
     R << 1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),  //
@@ -1179,7 +1179,7 @@ Matrix3 platform_orientation(const Value* p) {
   }
   const Matrix3 R = as_matrix3(v, where);
   if ((R.transpose() * R - Matrix3::Identity()).cwiseAbs().maxCoeff() > 1e-9 || R.determinant() < 0)
-    fail(where, "not a rotation matrix (R^T R = I and det R = +1, to 1e-9)");
+    fail_model(where, "not a rotation matrix (R^T R = I and det R = +1, to 1e-9)");
   return R;
 }
 
@@ -1190,10 +1190,10 @@ void build(const Value* d, std::string& name, std::vector<std::string>& task, st
   const Value* version = require(d, "seapkm", "");
   const bool v1 = (version->kind == Value::kBool && version->flag) ||
                   (is_number(version) && !(version->kind == Value::kInt && version->flag) && version->num == 1.0);
-  if (!v1) fail("seapkm", "unsupported format version " + py_repr(version) + " (this library reads version 1)");
+  if (!v1) fail_model("seapkm", "unsupported format version " + py_repr(version) + " (this library reads version 1)");
   for (const char* key : {"name", "description", "notes"}) {
     const Value* v = get(d, key);
-    if (v && v->kind != Value::kStr) fail(key, "expected a string");
+    if (v && v->kind != Value::kStr) fail_model(key, "expected a string");
   }
   const Value* name_v = get(d, "name");
   name = name_v ? name_v->text : "pkm";
@@ -1218,7 +1218,7 @@ void build(const Value* d, std::string& name, std::vector<std::string>& task, st
       if (n == kTaskNamesList[i]) spec.platform.task.push_back(i);
 
   const Value* limbs = require(d, "limbs", "");
-  if (limbs->kind != Value::kSeq || limbs->items.empty()) fail("limbs", "expected a list of limbs");
+  if (limbs->kind != Value::kSeq || limbs->items.empty()) fail_model("limbs", "expected a list of limbs");
   std::vector<std::string> limb_names;
   for (std::size_t l = 0; l < limbs->items.size(); ++l) {
     const Value* limb = limbs->items[l];
@@ -1226,14 +1226,14 @@ void build(const Value* d, std::string& name, std::vector<std::string>& task, st
     check_keys(limb, {"name", "joints", "bodies", "attach"}, where);
     const Value* joints = require(limb, "joints", where);
     const Value* bodies = require(limb, "bodies", where);
-    if (joints->kind != Value::kSeq) fail(where + ".joints", "expected a list");
-    if (bodies->kind != Value::kSeq) fail(where + ".bodies", "expected a list");
+    if (joints->kind != Value::kSeq) fail_model(where + ".joints", "expected a list");
+    if (bodies->kind != Value::kSeq) fail_model(where + ".bodies", "expected a list");
     if (bodies->items.size() != joints->items.size())
-      fail(where + ".bodies", "expected one body per joint (" + std::to_string(joints->items.size()) + "), got " +
+      fail_model(where + ".bodies", "expected one body per joint (" + std::to_string(joints->items.size()) + "), got " +
                                   std::to_string(bodies->items.size()));
     LimbSpec s;
     const Value* lname = get(limb, "name");
-    if (lname && lname->kind != Value::kStr) fail(where + ".name", "expected a string");
+    if (lname && lname->kind != Value::kStr) fail_model(where + ".name", "expected a string");
     s.name = lname ? lname->text : "limb" + std::to_string(l + 1);
     for (std::size_t k = 0; k < joints->items.size(); ++k)
       s.joints.push_back(joint_spec(joints->items[k], where + ".joints[" + std::to_string(k) + "]"));
@@ -1242,7 +1242,7 @@ void build(const Value* d, std::string& name, std::vector<std::string>& task, st
     for (std::size_t k = 0; k < joints->items.size(); ++k) {
       const Value* act = get(joints->items[k], "actuated");
       if (act && act->kind != Value::kBool)
-        fail(where + ".joints[" + std::to_string(k) + "].actuated", "expected true or false");
+        fail_model(where + ".joints[" + std::to_string(k) + "].actuated", "expected true or false");
       if (act && act->flag) s.actuated_joints.push_back(int(k));
     }
     if (const Value* attach = get(limb, "attach")) s.attach = as_vector3(attach, where + ".attach");
@@ -1251,7 +1251,7 @@ void build(const Value* d, std::string& name, std::vector<std::string>& task, st
   }
   {
     std::set<std::string> unique(limb_names.begin(), limb_names.end());
-    if (unique.size() != limb_names.size()) fail("limbs", "limb names must be unique");
+    if (unique.size() != limb_names.size()) fail_model("limbs", "limb names must be unique");
   }
 
   const Value* a = require(d, "actuators", "");
@@ -1266,11 +1266,11 @@ void build(const Value* d, std::string& name, std::vector<std::string>& task, st
       odd += (odd.empty() ? "" : "; ") + std::string("limbs[") + std::to_string(l) + "] (" + limb_names[l] + ") has " +
              std::to_string(c);
   }
-  if (n_act == 0) fail("limbs", "no joint has 'actuated: true'");
+  if (n_act == 0) fail_model("limbs", "no joint has 'actuated: true'");
   for (const char* key : {"stiffness", "motor_inertia", "motor_damping", "weights", "stroke", "force_limit"}) {
     const Value* v = get(a, key);
     if (v && v->kind == Value::kSeq && v->items.size() != n_act)
-      fail(std::string("actuators.") + key,
+      fail_model(std::string("actuators.") + key,
            "expected " + std::to_string(n_act) + " numbers, one per actuated joint in limb order then joint order" +
                (odd.empty() ? "" : " (" + odd + " actuated joints)") + ", got " + std::to_string(v->items.size()));
   }
@@ -1286,7 +1286,7 @@ void build(const Value* d, std::string& name, std::vector<std::string>& task, st
     spec.actuators.push_back(act);
   }
   if (const Value* r = get(a, "redundancy")) {
-    if (!is_str(r, "minimum-norm")) fail("actuators.redundancy", "expected 'minimum-norm', got " + py_repr(r));
+    if (!is_str(r, "minimum-norm")) fail_model("actuators.redundancy", "expected 'minimum-norm', got " + py_repr(r));
     spec.redundancy.minimum_norm = true;
   }
   if (const Value* w = get(a, "weights")) spec.redundancy.weights = as_vector(w, n_act, "actuators.weights");
@@ -1304,7 +1304,7 @@ void build(const Value* d, std::string& name, std::vector<std::string>& task, st
       lim = as_vector(v, n_act, where, true);
     }
     for (double x : lim)
-      if (x <= 0) fail(where, "expected positive limits (.inf for none)");
+      if (x <= 0) fail_model(where, "expected positive limits (.inf for none)");
     (std::string(key) == "stroke" ? stroke : force_limit) = lim;
   }
 }

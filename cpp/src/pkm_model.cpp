@@ -1,5 +1,7 @@
 #include "seapkm/model/pkm_model.hpp"
 
+#include "input_error.hpp"
+
 #include <algorithm>
 #include "seapkm/model/pkm_topology.hpp"
 #include "ups_lanes_glue.hpp"
@@ -13,9 +15,7 @@ namespace seapkm {
 
 namespace {
 
-[[noreturn]] void fail(const std::string& where, const std::string& what) {
-  throw std::invalid_argument(where + ": " + what);
-}
+using detail::fail;
 
 // The platform's home pose, checked before anything is built from it.
 const Pose& validated_home(const Pose& home) {

@@ -1,5 +1,7 @@
 #include "seapkm/model/pkm_topology.hpp"
 
+#include "input_error.hpp"
+
 #include <Eigen/SVD>
 #include <cstdio>
 #include <sstream>
@@ -17,9 +19,7 @@ constexpr double kRangeTolerance = 1e-8;  // residual of a unit screw outside a 
 
 using MatrixX = Eigen::MatrixXd;
 
-[[noreturn]] void fail(const std::string& where, const std::string& what) {
-  throw std::invalid_argument(where + ": " + what);
-}
+using detail::fail;
 
 std::string limb_where(const PkmModel& m, int l) { return "limbs[" + std::to_string(l) + "] (" + m.limb_names[l] + ")"; }
 
