@@ -327,7 +327,9 @@ class _ParquetSink:
     def write(self, cols: dict) -> None:
         table = self.pa.table({k: np.ascontiguousarray(v, dtype=np.float64) for k, v in cols.items()})
         if self.writer is None:
-            self.writer = self.pq.ParquetWriter(self.f, table.schema, compression="zstd")
+            # no dictionary encoding: float results almost never repeat, and trying costs 3/4 of
+            # the write time (docs/performance.md "End to end")
+            self.writer = self.pq.ParquetWriter(self.f, table.schema, compression="zstd", use_dictionary=False)
         self.writer.write_table(table)
 
     def close(self) -> None:
@@ -388,8 +390,10 @@ def solve_to_file(model: Pkm, trajectory: Trajectory, path: str, options=None, c
             arrays = {k: v for k, v in out.items() if k not in ("failed_index", "message")}
             sink.write(Results(model, t, x, arrays, 0.0).columns())
             for k in _SUMMARY_KEYS:
-                a = np.asarray(arrays[k]).reshape(hi - lo, -1)
-                extrema[k] += [a.min(axis=0), a.max(axis=0)]
+                # reduced along contiguous rows of the transpose: 10x faster than axis=0 over a
+                # few columns, which was a tenth of an end-to-end run
+                a = np.ascontiguousarray(np.asarray(arrays[k]).reshape(hi - lo, -1).T)
+                extrema[k] += [a.min(axis=1), a.max(axis=1)]
             if progress is not None:
                 progress(hi, n)
         sink.close()
