@@ -73,15 +73,24 @@ add_library(seapkm STATIC
   cpp/src/text_format.cpp
   cpp/src/model_yaml.cpp
   cpp/src/ups_lanes.cpp
-  cpp/src/ups_lanes_generic.cpp)
+  cpp/src/ups_lanes_generic.cpp
+  cpp/src/chain_lanes.cpp
+  cpp/src/chain_lanes_generic.cpp)
 add_library(seapkm::seapkm ALIAS seapkm)
 # the U-P-S lane kernels, one unit per instruction set, chosen at run time (cpp/src/ups_lanes.hpp)
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_sources(seapkm PRIVATE cpp/src/ups_lanes_avx2.cpp cpp/src/ups_lanes_avx512.cpp)
+  # the general-limb lane kernels likewise (cpp/src/chain_lanes.hpp)
+  target_sources(seapkm PRIVATE cpp/src/chain_lanes_avx2.cpp cpp/src/chain_lanes_avx512.cpp)
+  set_source_files_properties(cpp/src/chain_lanes_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+  set_source_files_properties(cpp/src/chain_lanes_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx2;-mfma")
+  set_source_files_properties(cpp/src/chain_lanes.cpp PROPERTIES COMPILE_DEFINITIONS SEAPKM_LANES_X86)
   set_source_files_properties(cpp/src/ups_lanes_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
   set_source_files_properties(cpp/src/ups_lanes_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx2;-mfma")
   set_source_files_properties(cpp/src/ups_lanes.cpp PROPERTIES COMPILE_DEFINITIONS SEAPKM_LANES_X86)
 endif()
+# the kernel units define their own vector helpers: never batched with the other units
+set_source_files_properties(cpp/src/chain_lanes_generic.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_include_directories(seapkm PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
   $<INSTALL_INTERFACE:include>)

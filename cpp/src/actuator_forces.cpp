@@ -4,6 +4,7 @@
 
 #include "seapkm/algorithm/inverse_dynamics_dt.hpp"
 #include "seapkm/algorithm/limb_inverse_kinematics.hpp"
+#include "chain_lanes_glue.hpp"
 #include "ups_lanes_glue.hpp"
 
 namespace seapkm {
@@ -148,7 +149,10 @@ PkmStatus actuator_forces_impl(const PkmModel& model, PkmData& data, const PkmOp
 
   // a hexapod of six U-P-S limbs: all limbs at once as SIMD lanes (docs/performance.md "Limbs as
   // SIMD lanes"); any limb the lanes cannot finish sends the sample through the scalar route
-  const bool lanes_done = solve_limbs_lanes(model, data, options, Order >= 2);
+  // limbs of fewer than six joints: grouped into lanes after their scalar position IK (docs/performance.md,
+  // general models), with the same fallback
+  const bool lanes_done =
+      solve_limbs_lanes(model, data, options, Order >= 2) || solve_limbs_chain_lanes(model, data, options, Order >= 2);
   for (int l = 0; l < model.L && !lanes_done; ++l) {
     // kinematics: position, then velocity .. snap
     PkmStatus s = limb_position_ik(model, data, l, options);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include "seapkm/model/pkm_topology.hpp"
+#include "chain_lanes_glue.hpp"
 #include "ups_lanes_glue.hpp"
 
 #include <cmath>
@@ -250,6 +251,7 @@ PkmModel::PkmModel(const std::vector<LimbSpec>& limb_specs, const PlatformSpec& 
   twist_space_square = task_dof == kPlatformDof && n_actuators == kPlatformDof;
   massless_free_directions = check_topology(*this);
   lane_model = make_lane_model(*this);
+  chain_lane_model = make_chain_lane_model(*this);
 }
 
 }  // namespace seapkm

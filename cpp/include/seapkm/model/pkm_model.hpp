@@ -71,6 +71,9 @@ struct UpsGeometry {
 namespace lanes {
 struct LaneModel;  // the six U-P-S limbs as SIMD lanes (cpp/src/ups_lanes.hpp)
 }
+namespace chain_lanes {
+struct Model;  // limbs of fewer than six joints grouped into SIMD lanes (cpp/src/chain_lanes.hpp)
+}
 
 class PkmModel {
  public:
@@ -108,6 +111,9 @@ class PkmModel {
   // The six limbs' constants as SIMD lanes (seapkm/algorithm/simd.hpp); null unless the model is a
   // hexapod of six U-P-S limbs of the same structure
   std::shared_ptr<const lanes::LaneModel> lane_model;
+  // Limbs of fewer than six joints, grouped by equal structure into SIMD lanes (cpp/src/chain_lanes.hpp);
+  // null unless every limb has at most five joints (and the model is not such a hexapod)
+  std::shared_ptr<const chain_lanes::Model> chain_lane_model;
   ChainModel task_chain;  // massless P_x P_y P_z R_x R_y R_z chain: task coordinates -> platform motion
   // Directions the limbs leave free that no task coordinate describes, allowed because the
   // platform carries no inertia along them (e.g. the end pin of a five-bar): [k] twists at home,

@@ -1,0 +1,26 @@
+// Library-internal entry points of the general-limb lane route (chain_lanes.cpp;
+// docs/performance.md "Limbs as SIMD lanes", general models).
+#pragma once
+
+#include <memory>
+
+#include "chain_lanes.hpp"
+#include "seapkm/model/pkm_data.hpp"
+
+namespace seapkm {
+
+// The lane groups of a model whose limbs all have fewer than six joints (limbs of equal joint
+// count, bodies with mass and actuated joints share a group); null for every other model and for
+// the hexapod of U-P-S limbs (which has its own lanes).
+std::shared_ptr<const chain_lanes::Model> make_chain_lane_model(const PkmModel& model);
+
+// Whether the model's limbs take the general-limb lanes (when the SIMD path is not scalar).
+bool uses_chain_lanes(const PkmModel& model) noexcept;
+
+// One sample's limbs: the scalar position IK per limb, then everything after it in lanes; adds
+// the limbs' J^+T Q to data.b, db, d2b and fills A, dA, d2A, theta... false: the path is scalar,
+// the model has no groups, or some limb failed; data.q is then as before the call and the scalar
+// route redoes the sample (and reports the failure).
+bool solve_limbs_chain_lanes(const PkmModel& model, PkmData& data, const PkmOptions& options, bool full) noexcept;
+
+}  // namespace seapkm
