@@ -75,6 +75,7 @@ add_library(seapkm STATIC
   cpp/src/ups_lanes.cpp
   cpp/src/ups_lanes_generic.cpp
   cpp/src/chain_lanes.cpp
+  cpp/src/chain_position_ik.cpp
   cpp/src/chain_lanes_generic.cpp)
 add_library(seapkm::seapkm ALIAS seapkm)
 # the U-P-S lane kernels, one unit per instruction set, chosen at run time (cpp/src/ups_lanes.hpp)

@@ -5,7 +5,8 @@
 
 #include <cstring>
 
-#include "seapkm/algorithm/limb_inverse_kinematics.hpp"
+#include "chain_position_ik.hpp"
+
 #include "seapkm/algorithm/simd.hpp"
 
 namespace seapkm {
@@ -94,9 +95,10 @@ bool solve_limbs_chain_lanes(const PkmModel& model, PkmData& data, const PkmOpti
     data.failed_value = 0.0;
     return false;
   };
-  // the position IK stays the scalar Newton (it leaves the poses and the terminal Jacobian)
+  // the position IK: the scalar route's Newton with cheaper steps (chain_position_ik.cpp); it leaves
+  // the poses and the terminal Jacobian for the lanes
   for (int l = 0; l < L; ++l)
-    if (limb_position_ik(model, data, l, options) != PkmStatus::ok) return to_scalar();
+    if (!chain_lanes_position_ik(model, data, l, options)) return to_scalar();
 
   chain_lanes::SampleInput s;
   std::memcpy(s.V[0], data.V_p.data(), sizeof s.V[0]);

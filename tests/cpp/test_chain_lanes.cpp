@@ -147,11 +147,14 @@ TEST(ChainLanes, EveryCompiledPathAgreesWithTheScalarRouteOnTheGeneralModels) {
         ASSERT_EQ(got.size(), ref.size()) << name << " " << to_string(p);
         std::string which;
         const double e = worst_block_error(got, ref, &which);
-        // q is the same scalar Newton on both routes (bitwise); the rest differs by rounding only:
-        // J^+ by a Cholesky factor of J^T J instead of the padded 6 x 6 inverse, other summation
-        // orders, FMA on AVX2/AVX-512, amplified by the limb and actuation conditions (J^T J
-        // squares the limb's, about 10 .. 50 here). Measured worst over these models: a few 1e-14.
-        const double tol = 1e-12;
+        // Both routes solve the position IK by the same Gauss-Newton to a pose residual of at most
+        // newton_tolerance = 1e-12, but from steps rounded differently (normal equations by
+        // Cholesky here, the padded 6 x 6 inverse there), so near that threshold one route may stop
+        // an iteration earlier: q then differs by up to |J^+| 1e-12 (measured 7e-12 absolute, 5.3e-11
+        // relative to the largest |q| of a 4-RRR limb) and every output inherits that (measured
+        // <= 6e-12). Without such a sample the outputs differ by rounding only (<= 2e-13 measured:
+        // J^+ by Cholesky, other summation orders, FMA on AVX2 / AVX-512).
+        const double tol = 2e-10;
         EXPECT_LE(e, tol) << name << " " << to_string(p) << (full ? " full" : " u only") << ": " << which;
         EXPECT_GT(e, 0.0) << name << " " << to_string(p) << ": the lanes did not run";
         if (e > worst) worst = e, worst_where = name + " " + to_string(p) + " " + which;
