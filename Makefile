@@ -48,8 +48,10 @@ test: test-cpp test-python
 
 # the C++ library and tests under AddressSanitizer + UndefinedBehaviorSanitizer (-O2 -g); any
 # report fails the run. The allocation-probe tests are not built there (they replace malloc).
+# The library and the module compile as unity batches there too (SEAPKM_UNITY_BUILD): the
+# instrumented build is the slow part, and the batches see the same code.
 test-sanitize: $(VENV)/.deps
-	cmake -S . -B build/sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSEAPKM_SANITIZE=ON -DSEAPKM_BUILD_TESTS=ON \
+	cmake -S . -B build/sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSEAPKM_SANITIZE=ON -DSEAPKM_UNITY_BUILD=ON -DSEAPKM_BUILD_TESTS=ON \
 	      -DPython_EXECUTABLE=$(abspath $(PY)) > /dev/null
 	cmake --build build/sanitize -j$(JOBS)
 	cd build/sanitize && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
@@ -151,7 +153,7 @@ endef
 test-sanitize: test-sanitize-python test-sanitize-thread
 
 test-sanitize-python: $(VENV)/.deps
-	cmake -S . -B build/sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSEAPKM_SANITIZE=ON -DSEAPKM_BUILD_TESTS=ON \
+	cmake -S . -B build/sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSEAPKM_SANITIZE=ON -DSEAPKM_UNITY_BUILD=ON -DSEAPKM_BUILD_TESTS=ON \
 	      -DSEAPKM_BUILD_PYTHON=ON -DPython_EXECUTABLE=$(abspath $(PY)) > /dev/null
 	cmake --build build/sanitize -j$(JOBS) --target _core
 	$(call stage_site,build/sanitize)
@@ -161,7 +163,7 @@ test-sanitize-python: $(VENV)/.deps
 # ThreadSanitizer: the C++ control-loop tests (one model, a PkmData per thread) and the batch
 # threads of the extension; any report fails the run (halt_on_error).
 test-sanitize-thread: $(VENV)/.deps
-	cmake -S . -B build/tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSEAPKM_SANITIZE_THREAD=ON -DSEAPKM_BUILD_TESTS=ON \
+	cmake -S . -B build/tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSEAPKM_SANITIZE_THREAD=ON -DSEAPKM_UNITY_BUILD=ON -DSEAPKM_BUILD_TESTS=ON \
 	      -DSEAPKM_BUILD_PYTHON=ON -DPython_EXECUTABLE=$(abspath $(PY)) > /dev/null
 	cmake --build build/tsan -j$(JOBS) --target seapkm_control_loop_tests _core
 	TSAN_OPTIONS=halt_on_error=1 build/tsan/seapkm_control_loop_tests
