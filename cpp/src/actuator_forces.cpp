@@ -304,6 +304,8 @@ PkmStatus track_limb_positions(const PkmModel& model, PkmData& data, const TaskD
     return data.status;
   }
   data.status = PkmStatus::ok;
+  // the general-limb lanes' position IK where solving takes it: the same warm states, bitwise
+  if (chain_lanes_track_positions(model, data, options)) return PkmStatus::ok;
   for (int l = 0; l < model.L; ++l) {
     const PkmStatus s = limb_position_ik(model, data, l, options);
     if (s != PkmStatus::ok) return s;

@@ -77,6 +77,32 @@ std::shared_ptr<const chain_lanes::Model> make_chain_lane_model(const PkmModel& 
 
 bool uses_chain_lanes(const PkmModel& model) noexcept { return model.chain_lane_model != nullptr; }
 
+namespace {
+
+// Every limb's position IK as the lanes route computes it; false (q restored, diagnostics clean)
+// if one fails: the scalar route then redoes the sample from the same warm start.
+bool chain_positions(const PkmModel& model, PkmData& data, const PkmOptions& options,
+                     double (&q_saved)[kMaxLaneLimbs][6]) noexcept {
+  const int L = model.L;
+  for (int l = 0; l < L; ++l)
+    for (int k = 0; k < 6; ++k) q_saved[l][k] = data.q(k, l);
+  for (int l = 0; l < L; ++l)
+    if (!chain_lanes_position_ik(model, data, l, options)) {
+      for (int m = 0; m < L; ++m)
+        for (int k = 0; k < 6; ++k) data.q(k, m) = q_saved[m][k];
+      return false;
+    }
+  return true;
+}
+
+}  // namespace
+
+bool chain_lanes_track_positions(const PkmModel& model, PkmData& data, const PkmOptions& options) noexcept {
+  if (simd_path() == SimdPath::scalar || model.chain_lane_model == nullptr) return false;
+  double q_saved[kMaxLaneLimbs][6];
+  return chain_positions(model, data, options, q_saved);
+}
+
 bool solve_limbs_chain_lanes(const PkmModel& model, PkmData& data, const PkmOptions& options, bool full) noexcept {
   using chain_lanes::kLanes;
   const SimdPath path = simd_path();
@@ -85,8 +111,6 @@ bool solve_limbs_chain_lanes(const PkmModel& model, PkmData& data, const PkmOpti
   const int L = model.L;
   // the warm start, restored if the sample goes to the scalar route, so that it starts where it would have
   double q_saved[kMaxLaneLimbs][6];
-  for (int l = 0; l < L; ++l)
-    for (int k = 0; k < 6; ++k) q_saved[l][k] = data.q(k, l);
   auto to_scalar = [&]() {
     for (int l = 0; l < L; ++l)
       for (int k = 0; k < 6; ++k) data.q(k, l) = q_saved[l][k];
@@ -97,8 +121,7 @@ bool solve_limbs_chain_lanes(const PkmModel& model, PkmData& data, const PkmOpti
   };
   // the position IK: the scalar route's Newton with cheaper steps (chain_position_ik.cpp); it leaves
   // the poses and the terminal Jacobian for the lanes
-  for (int l = 0; l < L; ++l)
-    if (!chain_lanes_position_ik(model, data, l, options)) return to_scalar();
+  if (!chain_positions(model, data, options, q_saved)) return to_scalar();
 
   chain_lanes::SampleInput s;
   std::memcpy(s.V[0], data.V_p.data(), sizeof s.V[0]);

@@ -23,4 +23,9 @@ bool uses_chain_lanes(const PkmModel& model) noexcept;
 // route redoes the sample (and reports the failure).
 bool solve_limbs_chain_lanes(const PkmModel& model, PkmData& data, const PkmOptions& options, bool full) noexcept;
 
+// track_limb_positions' counterpart: every limb's position IK as solve_limbs_chain_lanes computes
+// it, so that warm states tracked ahead (the threaded batch) are bitwise those of solving; false
+// (data.q as before) if the path is scalar, the model has no groups or a limb fails.
+bool chain_lanes_track_positions(const PkmModel& model, PkmData& data, const PkmOptions& options) noexcept;
+
 }  // namespace seapkm

@@ -179,6 +179,25 @@ TEST(ChainLanes, EveryPathIsDeterministic) {
   }
 }
 
+TEST(ChainLanes, TrackedWarmStatesAreBitwiseThoseOfSolving) {
+  // the threaded batch starts each chunk from track_limb_positions over the samples before it
+  ChainPathGuard guard;
+  const PkmModel model = read_model_yaml(kModelDir + "delta_3ruu.yaml").model;
+  Rng rng(57);
+  const TaskTrajectory traj = small_motion(model, rng);
+  std::vector<SimdPath> paths = chain_lane_paths();
+  paths.insert(paths.begin(), SimdPath::scalar);
+  for (SimdPath p : paths) {
+    ASSERT_TRUE(set_simd_path(p));
+    PkmData solved(model), tracked(model);
+    for (int i = 0; i < 40; ++i) {
+      ASSERT_EQ(solve_task_sample(model, solved, traj(i * 0.01)), PkmStatus::ok);
+      ASSERT_EQ(track_limb_positions(model, tracked, traj(i * 0.01)), PkmStatus::ok);
+      ASSERT_TRUE(solved.q == tracked.q) << to_string(p) << " sample " << i;
+    }
+  }
+}
+
 TEST(ChainLanes, FailuresReportTheScalarRoutesDiagnosticsOnEveryPath) {
   ChainPathGuard guard;
   const PkmModel model = read_model_yaml(kModelDir + "planar_3rrr.yaml").model;
