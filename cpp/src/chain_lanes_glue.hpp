@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "chain_lanes.hpp"
+#include "seapkm/algorithm/simd.hpp"  // uses_chain_lanes
 #include "seapkm/model/pkm_data.hpp"
 
 namespace seapkm {
@@ -13,9 +14,6 @@ namespace seapkm {
 // count, bodies with mass and actuated joints share a group); null for every other model and for
 // the hexapod of U-P-S limbs (which has its own lanes).
 std::shared_ptr<const chain_lanes::Model> make_chain_lane_model(const PkmModel& model);
-
-// Whether the model's limbs take the general-limb lanes (when the SIMD path is not scalar).
-bool uses_chain_lanes(const PkmModel& model) noexcept;
 
 // One sample's limbs: the scalar position IK per limb, then everything after it in lanes; adds
 // the limbs' J^+T Q to data.b, db, d2b and fills A, dA, d2A, theta... false: the path is scalar,
