@@ -7,10 +7,8 @@
 // must not share inline code with another).
 //
 // The algorithms are the scalar route's (limb_inverse_kinematics.cpp, jacobian_derivatives.cpp,
-// twist_derivatives.cpp, inverse_dynamics_dt.cpp, actuator_forces.cpp) lane-wise, with one
-// change: J^+ = (J^T J)^-1 J^T by a Cholesky factor of the n x n J^T J instead of the 6 x 6
-// inverse of its identity-padded copy (J^T J is symmetric positive definite wherever the limb
-// is not singular, so no pivoting is needed; the results agree to rounding).
+// twist_derivatives.cpp, inverse_dynamics_dt.cpp, actuator_forces.cpp) lane-wise; J^+ is the
+// scalar route's modified Gram-Schmidt QR (limb_inverse_kinematics.cpp, left_inverse_qr).
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
 #endif
@@ -156,35 +154,28 @@ void solve_chunk(const GroupModel& g, const double gravity[3], const SampleInput
   for (int k = 0; k < n; ++k)
     for (int i = 0; i < 6; ++i) comp(J[k], i) = ld(in.J[i][k] + o);
 
-  // J^+ = (J^T J)^-1 J^T by the Cholesky factor L of N = J^T J (lower, column by column)
-  vd L[kMaxJoints][kMaxJoints], inv_diag[kMaxJoints];
+  // J^+ = R^-1 Q^T from J = Q R by modified Gram-Schmidt (Q: n orthonormal columns, R upper):
+  // rounding grows with cond(J), where the normal equations' grows with cond(J)^2
+  // (docs/performance.md, general models); the rows of J^+ by back substitution
+  v6 Qc[kMaxJoints];
+  vd R[kMaxJoints][kMaxJoints], inv_diag[kMaxJoints];
   for (int j = 0; j < n; ++j) {
-    vd d = dot6(J[j], J[j]);
-    for (int k = 0; k < j; ++k) d -= L[j][k] * L[j][k];
+    v6 v = J[j];
+    for (int i = 0; i < j; ++i) {
+      R[i][j] = dot6(Qc[i], v);
+      v = v - R[i][j] * Qc[i];
+    }
+    vd d = dot6(v, v);
     ok &= d > 0.0;
     d = d > 0.0 ? d : bc(1.0);  // a singular lane fails; keep the others finite
-    L[j][j] = vsqrt(d);
-    inv_diag[j] = 1.0 / L[j][j];
-    for (int i = j + 1; i < n; ++i) {
-      vd v = dot6(J[i], J[j]);
-      for (int k = 0; k < j; ++k) v -= L[i][k] * L[j][k];
-      L[i][j] = v * inv_diag[j];
-    }
+    inv_diag[j] = 1.0 / vsqrt(d);
+    Qc[j] = inv_diag[j] * v;
   }
   v6 Jp[kMaxJoints];  // rows of J^+
-  for (int i = 0; i < 6; ++i) {
-    vd y[kMaxJoints];
-    for (int k = 0; k < n; ++k) {  // L y = (J^T)_{:, i}
-      vd v = comp(J[k], i);
-      for (int m = 0; m < k; ++m) v -= L[k][m] * y[m];
-      y[k] = v * inv_diag[k];
-    }
-    for (int k = n - 1; k >= 0; --k) {  // L^T x = y
-      vd v = y[k];
-      for (int m = k + 1; m < n; ++m) v -= L[m][k] * y[m];
-      y[k] = v * inv_diag[k];
-    }
-    for (int k = 0; k < n; ++k) comp(Jp[k], i) = y[k];
+  for (int k = n - 1; k >= 0; --k) {
+    v6 r = Qc[k];
+    for (int m = k + 1; m < n; ++m) r = r - R[k][m] * Jp[m];
+    Jp[k] = inv_diag[k] * r;
   }
   // 1-norm condition number |J|_1 |J^+|_1, as the scalar route
   {

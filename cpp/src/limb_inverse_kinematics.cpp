@@ -77,6 +77,34 @@ bool left_inverse(const Matrix6& J_padded, int n, Matrix6& J_plus) noexcept {
   return J_plus.allFinite();
 }
 
+// The same J^+ from J = Q R by modified Gram-Schmidt, J^+ = R^-1 Q^T: its rounding grows with
+// cond(J) where the normal equations' grows with cond(J)^2, which A u = b then amplifies
+// (docs/performance.md, general models). For the rates and projections; Newton's steps keep
+// left_inverse (its converged q does not depend on how the steps were rounded). The general-limb
+// lanes (chain_lanes_kernel.inl) compute it by the same algorithm.
+bool left_inverse_qr(const Matrix6& J_padded, int n, Matrix6& J_plus) noexcept {
+  Vector6 Qc[kPlatformDof];
+  double R[kPlatformDof][kPlatformDof], inv_diag[kPlatformDof];
+  for (int j = 0; j < n; ++j) {
+    Vector6 v = J_padded.col(j);
+    for (int i = 0; i < j; ++i) {
+      R[i][j] = Qc[i].dot(v);
+      v -= R[i][j] * Qc[i];
+    }
+    const double d = v.squaredNorm();
+    if (!(d > 0.0)) return false;
+    inv_diag[j] = 1.0 / std::sqrt(d);
+    Qc[j] = inv_diag[j] * v;
+  }
+  J_plus.setZero();
+  for (int k = n - 1; k >= 0; --k) {
+    Vector6 r = Qc[k];
+    for (int m = k + 1; m < n; ++m) r -= R[k][m] * J_plus.row(m).transpose();
+    J_plus.row(k) = (inv_diag[k] * r).transpose();
+  }
+  return J_plus.allFinite();
+}
+
 // |rhs - J J^+ rhs|_inf within the consistency tolerance (limbs of fewer than 6 joints)
 bool consistent(const Matrix6& J, const Vector6& rhs, const Vector6& solution, double tolerance,
                 double* residual) noexcept {
@@ -166,7 +194,7 @@ PkmStatus limb_derivative_ik_general(const PkmModel& model, PkmData& data, int l
   PaddedJacobians& p = data.limb_padded[l];
   p.J.leftCols(n) = cd.J;
   Matrix6& J_plus = data.limb_J_inv[l];
-  const bool inverted = left_inverse(p.J, n, J_plus);
+  const bool inverted = left_inverse_qr(p.J, n, J_plus);
   const double cond = inverted ? p.J.cwiseAbs().colwise().sum().maxCoeff() *
                                      J_plus.cwiseAbs().colwise().sum().maxCoeff()
                                : INFINITY;

@@ -149,11 +149,12 @@ TEST(ChainLanes, EveryCompiledPathAgreesWithTheScalarRouteOnTheGeneralModels) {
         const double e = worst_block_error(got, ref, &which);
         // Both routes solve the position IK by the same Gauss-Newton to a pose residual of at most
         // newton_tolerance = 1e-12, but from steps rounded differently (normal equations by
-        // Cholesky here, the padded 6 x 6 inverse there), so near that threshold one route may stop
+        // Cholesky in the lanes, the padded 6 x 6 inverse in the scalar route), so near that threshold one route may stop
         // an iteration earlier: q then differs by up to |J^+| 1e-12 (measured 7e-12 absolute, 5.3e-11
         // relative to the largest |q| of a 4-RRR limb) and every output inherits that (measured
         // <= 6e-12). Without such a sample the outputs differ by rounding only (<= 2e-13 measured:
-        // J^+ by Cholesky, other summation orders, FMA on AVX2 / AVX-512).
+        // other summation orders and FMA on AVX2 / AVX-512 in J^+ (the same QR in both routes)
+        // and elsewhere, amplified by the actuation condition, up to 10^3 on the redundant 4-RRR).
         const double tol = 2e-10;
         EXPECT_LE(e, tol) << name << " " << to_string(p) << (full ? " full" : " u only") << ": " << which;
         EXPECT_GT(e, 0.0) << name << " " << to_string(p) << ": the lanes did not run";
