@@ -7,6 +7,7 @@
 
 #include "../../cpp/src/chain_lanes_glue.hpp"
 #include "general_models.hpp"
+#include "simd_paths.hpp"
 #include "seapkm/algorithm/simd.hpp"
 #include "seapkm/io/model_yaml.hpp"
 
@@ -18,17 +19,8 @@ using namespace seapkm;
 const std::string kModelDir = std::string(SEAPKM_SOURCE_DIR) + "/examples/models/";
 const char* const kShipped[] = {"planar_3rrr", "delta_3ruu", "five_bar", "planar_4rrr_redundant"};
 
-struct ChainPathGuard {
-  SimdPath saved = simd_path();
-  ~ChainPathGuard() { set_simd_path(saved); }
-};
-
-std::vector<SimdPath> chain_lane_paths() {
-  std::vector<SimdPath> p;
-  for (SimdPath s : {SimdPath::generic, SimdPath::avx2, SimdPath::avx512})
-    if (simd_path_supported(s)) p.push_back(s);
-  return p;
-}
+using test::SimdPathGuard;
+using test::supported_lane_paths;
 
 // A small sinusoid in every task coordinate of the model (reachable around home on the shipped
 // models: 1 cm and 0.05 rad amplitudes).
@@ -127,8 +119,8 @@ std::vector<std::pair<std::string, PkmModel>> test_models() {
 }
 
 TEST(ChainLanes, EveryCompiledPathAgreesWithTheScalarRouteOnTheGeneralModels) {
-  ChainPathGuard guard;
-  const std::vector<SimdPath> paths = chain_lane_paths();
+  SimdPathGuard guard;
+  const std::vector<SimdPath> paths = supported_lane_paths();
   ASSERT_FALSE(paths.empty());
   double worst = 0.0;
   std::string worst_where;
@@ -166,11 +158,11 @@ TEST(ChainLanes, EveryCompiledPathAgreesWithTheScalarRouteOnTheGeneralModels) {
 }
 
 TEST(ChainLanes, EveryPathIsDeterministic) {
-  ChainPathGuard guard;
+  SimdPathGuard guard;
   const PkmModel model = read_model_yaml(kModelDir + "planar_4rrr_redundant.yaml").model;
   Rng rng(91);
   const TaskTrajectory traj = small_motion(model, rng);
-  for (SimdPath p : chain_lane_paths()) {
+  for (SimdPath p : supported_lane_paths()) {
     ASSERT_TRUE(set_simd_path(p));
     const auto a = run(model, traj, 50, 0.01, true), b = run(model, traj, 50, 0.01, true);
     ASSERT_EQ(a.size(), b.size());
@@ -182,11 +174,11 @@ TEST(ChainLanes, EveryPathIsDeterministic) {
 
 TEST(ChainLanes, TrackedWarmStatesAreBitwiseThoseOfSolving) {
   // the threaded batch starts each chunk from track_limb_positions over the samples before it
-  ChainPathGuard guard;
+  SimdPathGuard guard;
   const PkmModel model = read_model_yaml(kModelDir + "delta_3ruu.yaml").model;
   Rng rng(57);
   const TaskTrajectory traj = small_motion(model, rng);
-  std::vector<SimdPath> paths = chain_lane_paths();
+  std::vector<SimdPath> paths = supported_lane_paths();
   paths.insert(paths.begin(), SimdPath::scalar);
   for (SimdPath p : paths) {
     ASSERT_TRUE(set_simd_path(p));
@@ -200,7 +192,7 @@ TEST(ChainLanes, TrackedWarmStatesAreBitwiseThoseOfSolving) {
 }
 
 TEST(ChainLanes, FailuresReportTheScalarRoutesDiagnosticsOnEveryPath) {
-  ChainPathGuard guard;
+  SimdPathGuard guard;
   const PkmModel model = read_model_yaml(kModelDir + "planar_3rrr.yaml").model;
   const Vector6 z = Vector6::Zero();
   using Case = std::function<PkmStatus(PkmData&)>;
@@ -230,7 +222,7 @@ TEST(ChainLanes, FailuresReportTheScalarRoutesDiagnosticsOnEveryPath) {
                      x(1, 1) = 0.1;
                      return solve_task_sample(model, d, x);
                    }});
-  std::vector<SimdPath> paths = chain_lane_paths();
+  std::vector<SimdPath> paths = supported_lane_paths();
   paths.insert(paths.begin(), SimdPath::scalar);
   for (size_t c = 0; c < cases.size(); ++c) {
     PkmStatus ref_status = PkmStatus::ok;

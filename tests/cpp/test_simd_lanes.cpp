@@ -8,6 +8,7 @@
 
 #include "../../cpp/src/ups_lanes.hpp"
 #include "seapkm/algorithm/simd.hpp"
+#include "simd_paths.hpp"
 #include "test_helpers.hpp"
 
 namespace seapkm_test {
@@ -15,18 +16,8 @@ namespace {
 
 using namespace seapkm;
 
-// Restores the process-wide path when a test ends.
-struct PathGuard {
-  SimdPath saved = simd_path();
-  ~PathGuard() { set_simd_path(saved); }
-};
-
-std::vector<SimdPath> lane_paths() {
-  std::vector<SimdPath> p;
-  for (SimdPath s : {SimdPath::generic, SimdPath::avx2, SimdPath::avx512})
-    if (simd_path_supported(s)) p.push_back(s);
-  return p;
-}
+using test::SimdPathGuard;
+using test::supported_lane_paths;
 
 // A seeded random 6-UPS: anchors in pairs around two circles (the hexapod anchor layout, pair
 // angles 120 k +- half-gap), random S axes, masses, centres of mass and SEA parameters.
@@ -154,8 +145,8 @@ double block_error(const TrajectoryRun& a, const TrajectoryRun& b, const BlockEr
 }
 
 TEST(SimdLanes, EveryCompiledPathAgreesWithTheScalarRouteOnRandomHexapods) {
-  PathGuard guard;
-  const std::vector<SimdPath> paths = lane_paths();
+  SimdPathGuard guard;
+  const std::vector<SimdPath> paths = supported_lane_paths();
   ASSERT_FALSE(paths.empty());
   double worst = 0.0;
   for (int seed = 0; seed < 6; ++seed) {
@@ -193,12 +184,12 @@ TEST(SimdLanes, EveryCompiledPathAgreesWithTheScalarRouteOnRandomHexapods) {
 
 TEST(SimdLanes, EveryPathIsDeterministic) {
   // the same sample from the same warm start gives the same bits on every lane path
-  PathGuard guard;
+  SimdPathGuard guard;
   Rng rng(77);
   const GoughStewart gs = random_hexapod(rng);
   const PkmModel model = gs.model();
   const TaskTrajectory traj(rng);
-  for (SimdPath p : lane_paths()) {
+  for (SimdPath p : supported_lane_paths()) {
     ASSERT_TRUE(set_simd_path(p));
     PkmData a(model), b(model);
     for (int i = 0; i < 50; ++i) {
@@ -265,7 +256,7 @@ TEST(SimdLanes, OnlyHexapodsOfSixUpsLimbsTakeTheLanes) {
 // The same failing samples through every path: the lanes hand them to the scalar route, so the
 // status and the diagnostics are the scalar route's.
 TEST(SimdLanes, FailuresReportTheSameDiagnosticsOnEveryPath) {
-  PathGuard guard;
+  SimdPathGuard guard;
   GoughStewartOptions opt;
   opt.stroke_lower = -0.05, opt.stroke_upper = 0.05;
   const GoughStewart gs = make_gough_stewart(opt);
@@ -294,7 +285,7 @@ TEST(SimdLanes, FailuresReportTheSameDiagnosticsOnEveryPath) {
     x(1, 1) = 0.1;
     return solve_task_sample(model, d, x);
   });
-  std::vector<SimdPath> paths = lane_paths();
+  std::vector<SimdPath> paths = supported_lane_paths();
   paths.insert(paths.begin(), SimdPath::scalar);
   for (size_t c = 0; c < cases.size(); ++c) {
     PkmStatus ref_status = PkmStatus::ok;
