@@ -79,6 +79,11 @@ bool uses_chain_lanes(const PkmModel& model) noexcept { return model.chain_lane_
 
 namespace {
 
+void restore_warm_start(PkmData& data, int L, const double (&q_saved)[kMaxLaneLimbs][6]) noexcept {
+  for (int l = 0; l < L; ++l)
+    for (int k = 0; k < 6; ++k) data.q(k, l) = q_saved[l][k];
+}
+
 // Every limb's position IK as the lanes route computes it; false (q restored, diagnostics clean)
 // if one fails: the scalar route then redoes the sample from the same warm start.
 bool chain_positions(const PkmModel& model, PkmData& data, const PkmOptions& options,
@@ -88,8 +93,7 @@ bool chain_positions(const PkmModel& model, PkmData& data, const PkmOptions& opt
     for (int k = 0; k < 6; ++k) q_saved[l][k] = data.q(k, l);
   for (int l = 0; l < L; ++l)
     if (!chain_lanes_position_ik(model, data, l, options)) {
-      for (int m = 0; m < L; ++m)
-        for (int k = 0; k < 6; ++k) data.q(k, m) = q_saved[m][k];
+      restore_warm_start(data, L, q_saved);
       return false;
     }
   return true;
@@ -112,8 +116,7 @@ bool solve_limbs_chain_lanes(const PkmModel& model, PkmData& data, const PkmOpti
   // the warm start, restored if the sample goes to the scalar route, so that it starts where it would have
   double q_saved[kMaxLaneLimbs][6];
   auto to_scalar = [&]() {
-    for (int l = 0; l < L; ++l)
-      for (int k = 0; k < 6; ++k) data.q(k, l) = q_saved[l][k];
+    restore_warm_start(data, L, q_saved);
     data.status = PkmStatus::ok;
     data.failed_limb = data.failed_joint = data.failed_order = -1;
     data.failed_value = 0.0;

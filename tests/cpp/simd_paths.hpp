@@ -21,4 +21,11 @@ inline std::vector<SimdPath> supported_lane_paths() {
   return p;
 }
 
+// The scalar route first (the reference), then every supported lane path.
+inline std::vector<SimdPath> scalar_then_lane_paths() {
+  std::vector<SimdPath> p = supported_lane_paths();
+  p.insert(p.begin(), SimdPath::scalar);
+  return p;
+}
+
 }  // namespace seapkm::test

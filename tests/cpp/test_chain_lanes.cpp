@@ -20,6 +20,7 @@ const std::string kModelDir = std::string(SEAPKM_SOURCE_DIR) + "/examples/models
 const char* const kShipped[] = {"planar_3rrr", "delta_3ruu", "five_bar", "planar_4rrr_redundant"};
 
 using test::SimdPathGuard;
+using test::scalar_then_lane_paths;
 using test::supported_lane_paths;
 
 // A small sinusoid in every task coordinate of the model (reachable around home on the shipped
@@ -178,8 +179,7 @@ TEST(ChainLanes, TrackedWarmStatesAreBitwiseThoseOfSolving) {
   const PkmModel model = read_model_yaml(kModelDir + "delta_3ruu.yaml").model;
   Rng rng(57);
   const TaskTrajectory traj = small_motion(model, rng);
-  std::vector<SimdPath> paths = supported_lane_paths();
-  paths.insert(paths.begin(), SimdPath::scalar);
+  const std::vector<SimdPath> paths = scalar_then_lane_paths();
   for (SimdPath p : paths) {
     ASSERT_TRUE(set_simd_path(p));
     PkmData solved(model), tracked(model);
@@ -222,8 +222,7 @@ TEST(ChainLanes, FailuresReportTheScalarRoutesDiagnosticsOnEveryPath) {
                      x(1, 1) = 0.1;
                      return solve_task_sample(model, d, x);
                    }});
-  std::vector<SimdPath> paths = supported_lane_paths();
-  paths.insert(paths.begin(), SimdPath::scalar);
+  const std::vector<SimdPath> paths = scalar_then_lane_paths();
   for (size_t c = 0; c < cases.size(); ++c) {
     PkmStatus ref_status = PkmStatus::ok;
     int ref_limb = -2, ref_joint = -2, ref_order = -2;

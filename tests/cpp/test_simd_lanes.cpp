@@ -17,6 +17,7 @@ namespace {
 using namespace seapkm;
 
 using test::SimdPathGuard;
+using test::scalar_then_lane_paths;
 using test::supported_lane_paths;
 
 // A seeded random 6-UPS: anchors in pairs around two circles (the hexapod anchor layout, pair
@@ -285,8 +286,7 @@ TEST(SimdLanes, FailuresReportTheSameDiagnosticsOnEveryPath) {
     x(1, 1) = 0.1;
     return solve_task_sample(model, d, x);
   });
-  std::vector<SimdPath> paths = supported_lane_paths();
-  paths.insert(paths.begin(), SimdPath::scalar);
+  const std::vector<SimdPath> paths = scalar_then_lane_paths();
   for (size_t c = 0; c < cases.size(); ++c) {
     PkmStatus ref_status = PkmStatus::ok;
     int ref_limb = -2, ref_joint = -2;
