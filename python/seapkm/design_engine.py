@@ -281,8 +281,10 @@ def _client(scheduler, workers):
     main = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
     try:
+        # workers log only CRITICAL: a task's failure reaches the client as its exception, and at
+        # ERROR a worker whose scheduler stops under Ctrl-C prints a heartbeat traceback
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address="127.0.0.1:0",
-                               silence_logs=logging.ERROR)
+                               silence_logs=logging.CRITICAL)
     finally:
         if main:
             signal.signal(signal.SIGINT, previous)
