@@ -71,6 +71,7 @@ add_library(seapkm STATIC
   cpp/src/task_forward_dynamics.cpp
   cpp/src/sea_simulator.cpp
   cpp/src/text_format.cpp
+  cpp/src/format_g17.cpp
   cpp/src/model_yaml.cpp
   cpp/src/ups_lanes.cpp
   cpp/src/ups_lanes_generic.cpp

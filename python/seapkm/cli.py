@@ -215,7 +215,8 @@ def cmd_solve(args) -> int:
                                     format=args.format)
             model.save(os.path.join(out, "model.yaml"))  # so that `seapkm report DIR` needs nothing else
             write_actuator_table(model, os.path.join(out, "actuators.csv"))
-            write_manifest(out, [name, "model.yaml", "actuators.csv"])  # last: the files are one set
+            # last: the files are one set; results.csv was hashed as it was written
+            write_manifest(out, [name, "model.yaml", "actuators.csv"], {name: results.sha256})
         except OSError as e:
             raise UserError(f"{path}: cannot write ({e.strerror})", EXIT_OUTPUT) from None
     # end to end: reading the files, evaluating the trajectory, solving, writing every file

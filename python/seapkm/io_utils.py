@@ -278,9 +278,12 @@ def _umask() -> int:
     return umask
 
 
-def write_manifest(folder: str, names: list[str]) -> None:
-    """folder/manifest.json with the SHA-256 of each named file: written after them, atomically."""
-    files = {name: _sha256(os.path.join(folder, name)) for name in names}
+def write_manifest(folder: str, names: list[str], digests: dict | None = None) -> None:
+    """folder/manifest.json with the SHA-256 of each named file: written after them, atomically.
+    digests: hex SHA-256 already computed by the writer of a file (from the very bytes it wrote,
+    as the streamed results.csv does), so a large file is not read back."""
+    digests = digests or {}
+    files = {name: digests[name] if digests.get(name) else _sha256(os.path.join(folder, name)) for name in names}
     atomic_write_text(os.path.join(folder, MANIFEST), json.dumps({"seapkm": 1, "files": files}, indent=1) + "\n")
 
 

@@ -5,7 +5,9 @@ All samples are computed in C++ in one call (Solver.solve_task_batch); Python on
 
 from __future__ import annotations
 
+import collections
 import functools
+import hashlib
 import os
 import threading
 import time
@@ -268,7 +270,10 @@ class ResultsSummary:
     """What a streamed solve (solve_to_csv) keeps instead of the samples: for every per-sample array
     of Results (theta .. tau, deflection (n_a,), limb_condition (L,), actuation_condition) the
     row-wise minimum and maximum of each chunk, stacked, so min, max and max |.| over the whole run
-    are exact; t is the sample times' (first, last) only and n_samples their count."""
+    are exact; t is the sample times' (first, last) only and n_samples their count. sha256 is the
+    hex SHA-256 of the results.csv written (hashed while writing), None for Parquet."""
+
+    sha256 = None
 
     def __init__(self, model: Pkm, n_samples: int, t_range, extrema: dict, seconds_per_sample: float):
         self.model = model
@@ -297,22 +302,56 @@ def require_pyarrow(what: str = "the Parquet output"):
 
 
 class _CsvSink:
-    """results.csv: the header, then each chunk's rows as "%.17g" writes them (bytes formatted on
-    the solver's threads straight into the binary file: formatting costs about what solving does)."""
+    """results.csv: the header, then each chunk's rows as "%.17g" writes them, formatted in C++ on
+    the solver's threads (_core._CsvFormatter: straight from the columns, into reused buffers).
+    Writing a chunk and hashing it (the SHA-256 of the manifest, so the file is not read back)
+    run on a writer thread while the next chunk is solved; both release the GIL
+    (docs/performance.md "End to end"). At most two chunks wait for the writer."""
+
+    MAX_PENDING = 2
 
     def __init__(self, f, threads):
+        from concurrent.futures import ThreadPoolExecutor
+
         self.f = f
-        self.threads = threads
+        self.threads = 0 if threads is None else _threads(threads)
         self.header = False
+        self.sha256 = hashlib.sha256()
+        self.formatter = _core._CsvFormatter()
+        self.writer = ThreadPoolExecutor(max_workers=1, thread_name_prefix="seapkm-csv-writer")
+        self.pending = collections.deque()
+
+    def _put(self, blocks) -> None:
+        for b in blocks:
+            self.f.write(b)
+            self.sha256.update(b)
+
+    def _submit(self, blocks) -> None:
+        while len(self.pending) >= self.MAX_PENDING:
+            self.pending.popleft().result()  # a write error surfaces here
+        self.pending.append(self.writer.submit(self._put, blocks))
 
     def write(self, cols: dict) -> None:
         if not self.header:
-            self.f.write((",".join(cols.keys()) + "\n").encode("utf-8"))
+            self._submit([(",".join(cols.keys()) + "\n").encode("utf-8")])
             self.header = True
-        self.f.write(format_csv_bytes(np.column_stack(list(cols.values())), self.threads))
+        self._submit(self.formatter.format([np.asarray(c, dtype=float) for c in cols.values()], self.threads))
 
     def close(self) -> None:
-        pass
+        """Wait for every chunk to be written (raising the writer's error, if any)."""
+        while self.pending:
+            self.pending.popleft().result()
+
+    def shutdown(self) -> None:
+        """Stop the writer thread (after close, or on an error: the pending writes finish or
+        fail first, so nothing writes to the file once it is closed)."""
+        for fut in self.pending:
+            fut.cancel()
+        self.writer.shutdown(wait=True)
+        self.pending.clear()
+
+    def digest(self) -> str:
+        return self.sha256.hexdigest()
 
 
 class _ParquetSink:
@@ -335,6 +374,12 @@ class _ParquetSink:
     def close(self) -> None:
         if self.writer is not None:
             self.writer.close()  # the footer: without it the file is unreadable
+
+    def shutdown(self) -> None:
+        pass
+
+    def digest(self):
+        return None  # hashed from the file by write_manifest
 
 
 def solve_to_csv(model: Pkm, trajectory: Trajectory, path: str, options=None, chunk: int = 20_000,
@@ -370,36 +415,41 @@ def solve_to_file(model: Pkm, trajectory: Trajectory, path: str, options=None, c
     solve_seconds = 0.0
     with atomic_writer(path, "wb") as f:
         sink = _CsvSink(f, threads) if format == "csv" else _ParquetSink(f)
-        for lo in range(0, n, chunk):
-            hi = min(lo + chunk, n)
-            t = np.arange(lo, hi) / trajectory.rate
-            x = trajectory.derivatives(t)
-            if not np.all(np.isfinite(x)):
-                i = lo + int(np.argwhere(~np.isfinite(x))[0][0])
-                raise SolveError(f"sample {i} (t = {i / trajectory.rate:.6g} s): non-finite task coordinates",
-                                 index=i, time=i / trajectory.rate)
-            start = time.perf_counter()
-            try:
-                out = solver.solve_task_batch(x, t, threads=threads)
-            except SolveError as e:  # name the sample of the whole run, not of the chunk
-                import re
+        try:
+            for lo in range(0, n, chunk):
+                hi = min(lo + chunk, n)
+                t = np.arange(lo, hi) / trajectory.rate
+                x = trajectory.derivatives(t)
+                if not np.all(np.isfinite(x)):
+                    i = lo + int(np.argwhere(~np.isfinite(x))[0][0])
+                    raise SolveError(f"sample {i} (t = {i / trajectory.rate:.6g} s): non-finite task coordinates",
+                                     index=i, time=i / trajectory.rate)
+                start = time.perf_counter()
+                try:
+                    out = solver.solve_task_batch(x, t, threads=threads)
+                except SolveError as e:  # name the sample of the whole run, not of the chunk
+                    import re
 
-                i = lo + (e.index or 0)
-                raise SolveError(re.sub(r"^sample \d+", f"sample {i}", str(e)), index=i, time=e.time) from None
-            solve_seconds += time.perf_counter() - start
-            arrays = {k: v for k, v in out.items() if k not in ("failed_index", "message")}
-            sink.write(Results(model, t, x, arrays, 0.0).columns())
-            for k in _SUMMARY_KEYS:
-                # reduced along contiguous rows of the transpose: 10x faster than axis=0 over a
-                # few columns, which was a tenth of an end-to-end run
-                a = np.ascontiguousarray(np.asarray(arrays[k]).reshape(hi - lo, -1).T)
-                extrema[k] += [a.min(axis=1), a.max(axis=1)]
-            if progress is not None:
-                progress(hi, n)
-        sink.close()
+                    i = lo + (e.index or 0)
+                    raise SolveError(re.sub(r"^sample \d+", f"sample {i}", str(e)), index=i, time=e.time) from None
+                solve_seconds += time.perf_counter() - start
+                arrays = {k: v for k, v in out.items() if k not in ("failed_index", "message")}
+                sink.write(Results(model, t, x, arrays, 0.0).columns())
+                for k in _SUMMARY_KEYS:
+                    # reduced along contiguous rows of the transpose: 10x faster than axis=0 over a
+                    # few columns, which was a tenth of an end-to-end run
+                    a = np.ascontiguousarray(np.asarray(arrays[k]).reshape(hi - lo, -1).T)
+                    extrema[k] += [a.min(axis=1), a.max(axis=1)]
+                if progress is not None:
+                    progress(hi, n)
+            sink.close()
+        finally:
+            sink.shutdown()  # no writer thread outlives the file
     stacked = {k: np.array(v) for k, v in extrema.items()}
     stacked["actuation_condition"] = stacked["actuation_condition"].reshape(-1)
-    return ResultsSummary(model, n, [0.0, (n - 1) / trajectory.rate], stacked, solve_seconds / max(n, 1))
+    summary = ResultsSummary(model, n, [0.0, (n - 1) / trajectory.rate], stacked, solve_seconds / max(n, 1))
+    summary.sha256 = sink.digest()  # of the bytes written (results.csv), for the manifest; None for Parquet
+    return summary
 
 
 def read_results_columns(path: str) -> dict[str, np.ndarray]:

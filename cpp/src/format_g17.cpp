@@ -1,0 +1,178 @@
+// "%.17g" of a double, exactly as printf and std::to_chars(general, 17) write it.
+//
+// A finite nonzero v is m 2^e (m < 2^53). Normalised to mn 2^en with the top bit of the 64-bit
+// mn set, its leading bit is b = en + 63 and its decimal exponent is E0 = floor(b log10 2) or
+// E0 + 1, so x = v 10^k with k = 16 - E0 lies in [10^16, 2 10^17). The table (generated with
+// exact integers by format_g17_table.py) holds 10^k = (P + f) 2^B with a 128-bit P, 0 <= f < 1.
+// mn P is a 192-bit product; its top 128 bits T are taken, so that the true x lies in
+// [T, T + 2) units of 2^-s, s = -(en + B) - 64 (69..75 fraction bits): the dropped low word of
+// mn P is below one unit, mn f below another. Rounding x (or x / 10 when x >= 10^17) to an
+// integer then needs only the fraction against one half, and is decided unless the fraction is
+// within those two units of the half: then (a true tie of the 17th digit, for one; otherwise
+// about 2^-68 of the values) std::to_chars decides. The 17 digits are emitted two at a time and
+// laid out by the %g rules: the exponent form when the decimal exponent X < -4 or X >= 17,
+// otherwise fixed notation; trailing zeros of the fraction and a bare point removed; the exponent
+// with a sign and at least two digits.
+#include "seapkm/io/format_g17.hpp"
+
+#include <charconv>
+#include <cstdint>
+#include <cstring>
+
+namespace seapkm {
+namespace format_g17_detail {
+
+struct Pow10 {
+  std::uint64_t hi, lo;
+  int shift;
+};
+#include "format_g17_table.inl"
+
+using u128 = unsigned __int128;
+constexpr std::uint64_t kE16 = 10000000000000000ull;
+constexpr std::uint64_t kE17 = 100000000000000000ull;
+
+inline void put2(char* p, std::uint32_t v) {  // v < 100
+  p[0] = char('0' + v / 10);
+  p[1] = char('0' + v % 10);
+}
+
+// The eight decimal digits of v < 10^8 as byte values 0..9, the first digit in the lowest byte
+// (so that a little-endian store writes them in reading order): v splits into two 4-digit
+// halves in 32-bit lanes, each into two 2-digit quarters in 16-bit lanes, each into two digits
+// in bytes, the divisions by 100 and 10 done in all lanes at once by multiplying with
+// 2^20 / 100 and 2^10 / 10 rounded up (exact for lane values below 10^4 and 100).
+inline std::uint64_t digits8(std::uint32_t v) {
+  std::uint64_t x = (v / 10000) | (std::uint64_t(v % 10000) << 32);
+  std::uint64_t q = ((x * 10486) >> 20) & 0x0000007f0000007full;
+  x = q | ((x - q * 100) << 16);
+  q = ((x * 103) >> 10) & 0x000f000f000f000full;
+  return q | ((x - q * 10) << 8);
+}
+
+inline void store8(char* p, std::uint64_t w) {  // the bytes of w, lowest first
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+  std::memcpy(p, &w, 8);
+#else
+  for (int i = 0; i < 8; ++i) p[i] = char(w >> (8 * i));
+#endif
+}
+
+inline char* fallback(double v, char* out) {
+  return std::to_chars(out, out + kFormatG17MaxChars, v, std::chars_format::general, 17).ptr;
+}
+
+}  // namespace format_g17_detail
+
+char* format_g17(double v, char* out) {
+  using namespace format_g17_detail;
+  std::uint64_t bits;
+  std::memcpy(&bits, &v, sizeof bits);
+  const std::uint64_t fraction = bits & ((std::uint64_t(1) << 52) - 1);
+  const int biased = int(bits >> 52) & 0x7ff;
+  if (biased == 0x7ff || (biased == 0 && fraction == 0)) return fallback(v, out);  // inf, nan, +-0
+  std::uint64_t m;
+  int e;
+  if (biased == 0) {  // subnormal
+    m = fraction;
+    e = -1074;
+  } else {
+    m = fraction | (std::uint64_t(1) << 52);
+    e = biased - 1075;
+  }
+  const int lz = __builtin_clzll(m);
+  const std::uint64_t mn = m << lz;
+  const int en = e - lz;
+  const int e0 = ((en + 63) * 78913) >> 18;  // floor((en + 63) log10 2), checked by the generator
+  const Pow10& p = kPow10[16 - e0 - kPow10Min];
+  // T = top 128 of the 192 bits of mn P (no overflow: mn P.hi <= (2^64 - 1)^2)
+  const u128 t = u128(mn) * p.hi + ((u128(mn) * p.lo) >> 64);
+  const std::uint64_t t_hi = std::uint64_t(t >> 64), t_lo = std::uint64_t(t);
+  // x = T 2^-s, s = 64 + r, r in [5, 11]: the integer part is t_hi >> r, the fraction the low r
+  // bits of t_hi and all of t_lo
+  const int r = -(en + p.shift) - 128;
+  const std::uint64_t ip = t_hi >> r;
+  std::uint64_t frac_hi = t_hi & ((std::uint64_t(1) << r) - 1);
+  int exp10 = e0;
+  std::uint64_t d;
+  if (ip >= kE17) {  // 18 digits: round x / 10, the fraction being (ip mod 10 + x - ip) / 10
+    d = ip / 10;
+    frac_hi += (ip - d * 10) << r;
+    ++exp10;
+  } else {
+    d = ip;
+  }
+  // round half: fraction (frac_hi, t_lo) in units of 2^-s against h = 2^(s-1) (or 5 2^s for the
+  // 18-digit case); the true x lies in [T, T + 2) units, so h - 1 and h cannot be decided
+  const std::uint64_t h = (ip >= kE17 ? std::uint64_t(5) << r : std::uint64_t(1) << (r - 1));
+  if ((frac_hi == h && t_lo == 0) || (frac_hi == h - 1 && t_lo == ~std::uint64_t(0))) return fallback(v, out);
+  d += frac_hi > h || (frac_hi == h && t_lo != 0);
+  if (d == kE17) {
+    d = kE16;
+    ++exp10;
+  }
+
+  // the 17 digits: c0, then the words w1 (digits 1..8) and w2 (9..16), '0' not yet added
+  const std::uint64_t upper = d / 100000000;  // the first nine digits
+  const std::uint32_t c0 = std::uint32_t(upper / 100000000);
+  const std::uint64_t w1 = digits8(std::uint32_t(upper - std::uint64_t(c0) * 100000000));
+  const std::uint64_t w2 = digits8(std::uint32_t(d - upper * 100000000));
+  // significant digits, trailing zeros dropped (the last digit is the highest byte; c0 > 0)
+  const int n = w2 != 0 ? 17 - __builtin_clzll(w2) / 8 : w1 != 0 ? 9 - __builtin_clzll(w1) / 8 : 1;
+  constexpr std::uint64_t kZeros = 0x3030303030303030ull;  // '0' in every byte
+  const char first = char('0' + c0);
+  *out = '-';
+  out += bits >> 63;
+  if (exp10 < -4 || exp10 >= 17) {  // d.ddde+XX
+    out[0] = first;
+    out[1] = '.';
+    store8(out + 2, w1 | kZeros);
+    store8(out + 10, w2 | kZeros);
+    out += n > 1 ? n + 1 : 1;
+    std::uint32_t a = std::uint32_t(exp10 < 0 ? -exp10 : exp10);
+    out[0] = 'e';
+    out[1] = exp10 < 0 ? '-' : '+';
+    if (a >= 100) {
+      out[2] = char('0' + a / 100);
+      put2(out + 3, a % 100);
+      return out + 5;
+    }
+    put2(out + 2, a);
+    return out + 4;
+  }
+  if (exp10 < 0) {  // 0.000ddd: one to four zeros before the digits
+    const int zeros = -exp10 - 1;  // after the point: 0 .. 3
+    store8(out, kZeros);
+    out[1] = '.';
+    out += 2 + zeros;
+    out[0] = first;
+    store8(out + 1, w1 | kZeros);
+    store8(out + 9, w2 | kZeros);
+    return out + n;
+  }
+  // ddd.ddd: the 17 digits with the point after `whole` of them, shifted in registers (the
+  // digits as a 128-bit number of bytes 0..15 and the last one)
+  const int whole = exp10 + 1;  // 1 .. 17
+  const u128 x = (u128(first) | (u128(w1 | kZeros) << 8) | (u128(w2 | kZeros) << 72));
+  const char last = char('0' + (w2 >> 56));
+  if (whole >= 16) {
+    store8(out, std::uint64_t(x));
+    store8(out + 8, std::uint64_t(x >> 64));
+    if (whole == 17) {
+      out[16] = last;
+      return out + 17;
+    }
+    out[16] = '.';
+    out[17] = last;
+    return out + (n > 16 ? 18 : 16);
+  }
+  const u128 low = (u128(1) << (8 * whole)) - 1;
+  const u128 y = (x & low) | (u128('.') << (8 * whole)) | ((x & ~low) << 8);
+  store8(out, std::uint64_t(y));
+  store8(out + 8, std::uint64_t(y >> 64));
+  out[16] = char(x >> 120);
+  out[17] = last;
+  return out + (n > whole ? n + 1 : whole);
+}
+
+}  // namespace seapkm
