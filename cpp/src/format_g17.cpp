@@ -18,6 +18,9 @@
 #include <charconv>
 #include <cstdint>
 #include <cstring>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace seapkm {
 namespace format_g17_detail {
@@ -50,6 +53,30 @@ inline std::uint64_t digits8(std::uint32_t v) {
   return q | ((x - q * 10) << 8);
 }
 
+// digits8 of a and of b at once (a, b < 10^8), in the two 64-bit halves of an SSE2 register:
+// the 4-digit halves by a multiply with 2^45 / 10^4 rounded up (exact below 2^32), then the same
+// lane splits as digits8 with 16-bit multiplies (the high half of g 5243 >> 3 is g / 100 below
+// 10^4, of y 6554 is y / 10 below 100).
+inline void digits16(std::uint32_t a, std::uint32_t b, std::uint64_t& wa, std::uint64_t& wb) {
+#if defined(__SSE2__)
+  const __m128i v = _mm_set_epi64x(b, a);
+  const __m128i q4 = _mm_srli_epi64(_mm_mul_epu32(v, _mm_set1_epi32(int(3518437209u))), 45);
+  const __m128i r4 = _mm_sub_epi32(v, _mm_mul_epu32(q4, _mm_set1_epi32(10000)));
+  const __m128i g = _mm_or_si128(q4, _mm_slli_epi64(r4, 32));  // 32-bit lanes: 4-digit groups
+  const __m128i q2 = _mm_srli_epi16(_mm_mulhi_epu16(g, _mm_set1_epi16(5243)), 3);
+  const __m128i r2 = _mm_sub_epi16(g, _mm_mullo_epi16(q2, _mm_set1_epi16(100)));
+  const __m128i y = _mm_or_si128(q2, _mm_slli_epi32(r2, 16));  // 16-bit lanes: 2-digit pairs
+  const __m128i q1 = _mm_mulhi_epu16(y, _mm_set1_epi16(6554));
+  const __m128i r1 = _mm_sub_epi16(y, _mm_mullo_epi16(q1, _mm_set1_epi16(10)));
+  const __m128i w = _mm_or_si128(q1, _mm_slli_epi16(r1, 8));  // bytes: one digit each
+  wa = std::uint64_t(_mm_cvtsi128_si64(w));
+  wb = std::uint64_t(_mm_cvtsi128_si64(_mm_unpackhi_epi64(w, w)));
+#else
+  wa = digits8(a);
+  wb = digits8(b);
+#endif
+}
+
 inline void store8(char* p, std::uint64_t w) {  // the bytes of w, lowest first
 #if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
   std::memcpy(p, &w, 8);
@@ -58,14 +85,11 @@ inline void store8(char* p, std::uint64_t w) {  // the bytes of w, lowest first
 #endif
 }
 
-inline char* fallback(double v, char* out) {
+__attribute__((noinline)) char* fallback(double v, char* out) {
   return std::to_chars(out, out + kFormatG17MaxChars, v, std::chars_format::general, 17).ptr;
 }
 
-}  // namespace format_g17_detail
-
-char* format_g17(double v, char* out) {
-  using namespace format_g17_detail;
+__attribute__((always_inline)) inline char* format(double v, char* out) {
   std::uint64_t bits;
   std::memcpy(&bits, &v, sizeof bits);
   const std::uint64_t fraction = bits & ((std::uint64_t(1) << 52) - 1);
@@ -93,18 +117,16 @@ char* format_g17(double v, char* out) {
   const int r = -(en + p.shift) - 128;
   const std::uint64_t ip = t_hi >> r;
   std::uint64_t frac_hi = t_hi & ((std::uint64_t(1) << r) - 1);
-  int exp10 = e0;
-  std::uint64_t d;
-  if (ip >= kE17) {  // 18 digits: round x / 10, the fraction being (ip mod 10 + x - ip) / 10
-    d = ip / 10;
-    frac_hi += (ip - d * 10) << r;
-    ++exp10;
-  } else {
-    d = ip;
-  }
+  // 18 digits (x >= 10^17, E0 one too low): round x / 10 instead, whose fraction is
+  // (ip mod 10 + x - ip) / 10; chosen without a branch (it is taken about a third of the time)
+  const bool big = ip >= kE17;
+  const std::uint64_t tenth = ip / 10;
+  std::uint64_t d = big ? tenth : ip;
+  frac_hi += big ? (ip - tenth * 10) << r : 0;
+  int exp10 = e0 + int(big);
   // round half: fraction (frac_hi, t_lo) in units of 2^-s against h = 2^(s-1) (or 5 2^s for the
   // 18-digit case); the true x lies in [T, T + 2) units, so h - 1 and h cannot be decided
-  const std::uint64_t h = (ip >= kE17 ? std::uint64_t(5) << r : std::uint64_t(1) << (r - 1));
+  const std::uint64_t h = big ? std::uint64_t(5) << r : std::uint64_t(1) << (r - 1);
   if ((frac_hi == h && t_lo == 0) || (frac_hi == h - 1 && t_lo == ~std::uint64_t(0))) return fallback(v, out);
   d += frac_hi > h || (frac_hi == h && t_lo != 0);
   if (d == kE17) {
@@ -115,8 +137,8 @@ char* format_g17(double v, char* out) {
   // the 17 digits: c0, then the words w1 (digits 1..8) and w2 (9..16), '0' not yet added
   const std::uint64_t upper = d / 100000000;  // the first nine digits
   const std::uint32_t c0 = std::uint32_t(upper / 100000000);
-  const std::uint64_t w1 = digits8(std::uint32_t(upper - std::uint64_t(c0) * 100000000));
-  const std::uint64_t w2 = digits8(std::uint32_t(d - upper * 100000000));
+  std::uint64_t w1, w2;
+  digits16(std::uint32_t(upper - std::uint64_t(c0) * 100000000), std::uint32_t(d - upper * 100000000), w1, w2);
   // significant digits, trailing zeros dropped (the last digit is the highest byte; c0 > 0)
   const int n = w2 != 0 ? 17 - __builtin_clzll(w2) / 8 : w1 != 0 ? 9 - __builtin_clzll(w1) / 8 : 1;
   constexpr std::uint64_t kZeros = 0x3030303030303030ull;  // '0' in every byte
@@ -173,6 +195,23 @@ char* format_g17(double v, char* out) {
   out[16] = char(x >> 120);
   out[17] = last;
   return out + (n > whole ? n + 1 : whole);
+}
+
+}  // namespace format_g17_detail
+
+char* format_g17(double v, char* out) { return format_g17_detail::format(v, out); }
+
+char* format_g17_csv_rows(const double* const* columns, const std::int64_t* strides, std::size_t n_columns,
+                          std::size_t begin, std::size_t end, char* out) {
+  if (n_columns == 0) return out;
+  for (std::size_t i = begin; i < end; ++i) {
+    for (std::size_t j = 0; j < n_columns; ++j) {
+      out = format_g17_detail::format(columns[j][std::int64_t(i) * strides[j]], out);
+      *out++ = ',';
+    }
+    out[-1] = '\n';
+  }
+  return out;
 }
 
 }  // namespace seapkm

@@ -30,9 +30,6 @@ using seapkm_py::InArray;
 
 namespace {
 
-// characters per number at most, with its separator
-constexpr size_t kCellChars = size_t(seapkm::kFormatG17MaxChars) + 1;
-
 struct TextBlock {
   std::unique_ptr<char[]> data;  // not zero-filled: only the written part is ever read
   size_t capacity = 0;
@@ -52,16 +49,9 @@ struct Columns {
 };
 
 void format_rows(const Columns& c, size_t begin, size_t end, TextBlock& out) {
-  const size_t cols = c.ptr.size();
-  out.reserve((end - begin) * cols * kCellChars + size_t(seapkm::kFormatG17BufferChars));
-  char* p = out.data.get();
-  for (size_t i = begin; i < end; ++i) {
-    for (size_t j = 0; j < cols; ++j) {
-      p = seapkm::format_g17(c.ptr[j][int64_t(i) * c.stride[j]], p);
-      *p++ = ',';
-    }
-    p[-1] = '\n';
-  }
+  out.reserve((end - begin) * c.ptr.size() * size_t(seapkm::kFormatG17CellChars) +
+              size_t(seapkm::kFormatG17BufferChars));
+  char* p = seapkm::format_g17_csv_rows(c.ptr.data(), c.stride.data(), c.ptr.size(), begin, end, out.data.get());
   out.size = size_t(p - out.data.get());
 }
 
@@ -73,10 +63,6 @@ size_t thread_count(int threads, size_t rows) {
 
 // Formats the rows on n threads into blocks[0..n) (GIL released by the caller).
 void format_blocks(const Columns& c, size_t n, TextBlock* const* blocks) {
-  if (c.ptr.empty()) {  // no columns: empty lines, as the row-wise loop would give nothing
-    for (size_t k = 0; k < n; ++k) blocks[k]->size = 0;
-    return;
-  }
   std::vector<std::thread> pool;
   for (size_t k = 1; k < n; ++k)
     pool.emplace_back(format_rows, std::cref(c), c.rows * k / n, c.rows * (k + 1) / n, std::ref(*blocks[k]));

@@ -4,6 +4,9 @@
 // cpp/src/format_g17.cpp; tests/cpp/test_format_g17.cpp compares it byte for byte with both.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
+
 namespace seapkm {
 
 // The longest output: "-2.2250738585072014e-308", 24 characters.
@@ -17,5 +20,15 @@ constexpr int kFormatG17BufferChars = 48;
 // Zero, infinities and NaN are written as std::to_chars writes them ("0", "-0", "inf", "-inf",
 // "nan", "-nan").
 char* format_g17(double v, char* out);
+
+// Characters per CSV cell at most: a number and its separator.
+constexpr int kFormatG17CellChars = kFormatG17MaxChars + 1;
+
+// Rows begin..end of a table given by columns (row i of column j at columns[j][i * strides[j]])
+// as CSV lines at out: the values as format_g17 writes them, ',' between them, '\n' after each
+// row (nothing at all when n_columns is 0). Returns the end; out must have room for
+// (end - begin) * n_columns * kFormatG17CellChars + kFormatG17BufferChars characters.
+char* format_g17_csv_rows(const double* const* columns, const std::int64_t* strides, std::size_t n_columns,
+                          std::size_t begin, std::size_t end, char* out);
 
 }  // namespace seapkm
