@@ -18,7 +18,7 @@
 #include <charconv>
 #include <cstdint>
 #include <cstring>
-#if defined(__SSE2__)
+#if defined(__SSE2__) && !defined(SEAPKM_FORMAT_G17_SCALAR)  // the macro: the portable path, for testing
 #include <emmintrin.h>
 #endif
 
@@ -53,12 +53,13 @@ inline std::uint64_t digits8(std::uint32_t v) {
   return q | ((x - q * 10) << 8);
 }
 
-// digits8 of a and of b at once (a, b < 10^8), in the two 64-bit halves of an SSE2 register:
+// digits8 of a and of b at once (a, b < 10^8), in the two 64-bit halves of an SSE2 register,
+// and how many of the 16 digits are trailing zeros:
 // the 4-digit halves by a multiply with 2^45 / 10^4 rounded up (exact below 2^32), then the same
 // lane splits as digits8 with 16-bit multiplies (the high half of g 5243 >> 3 is g / 100 below
 // 10^4, of y 6554 is y / 10 below 100).
-inline void digits16(std::uint32_t a, std::uint32_t b, std::uint64_t& wa, std::uint64_t& wb) {
-#if defined(__SSE2__)
+inline int digits16(std::uint32_t a, std::uint32_t b, std::uint64_t& wa, std::uint64_t& wb) {
+#if defined(__SSE2__) && !defined(SEAPKM_FORMAT_G17_SCALAR)  // the macro: the portable path, for testing
   const __m128i v = _mm_set_epi64x(b, a);
   const __m128i q4 = _mm_srli_epi64(_mm_mul_epu32(v, _mm_set1_epi32(int(3518437209u))), 45);
   const __m128i r4 = _mm_sub_epi32(v, _mm_mul_epu32(q4, _mm_set1_epi32(10000)));
@@ -71,9 +72,13 @@ inline void digits16(std::uint32_t a, std::uint32_t b, std::uint64_t& wa, std::u
   const __m128i w = _mm_or_si128(q1, _mm_slli_epi16(r1, 8));  // bytes: one digit each
   wa = std::uint64_t(_mm_cvtsi128_si64(w));
   wb = std::uint64_t(_mm_cvtsi128_si64(_mm_unpackhi_epi64(w, w)));
+  // bit i set: digit i is 0; the trailing zeros are the set bits from bit 15 down
+  const unsigned zero = unsigned(_mm_movemask_epi8(_mm_cmpeq_epi8(w, _mm_setzero_si128())));
+  return __builtin_clz(~(zero << 16));  // 16 when all are 0 (the low half of ~ is all ones)
 #else
   wa = digits8(a);
   wb = digits8(b);
+  return wb != 0 ? __builtin_clzll(wb) / 8 : wa != 0 ? 8 + __builtin_clzll(wa) / 8 : 16;
 #endif
 }
 
@@ -95,15 +100,9 @@ __attribute__((always_inline)) inline char* format(double v, char* out) {
   const std::uint64_t fraction = bits & ((std::uint64_t(1) << 52) - 1);
   const int biased = int(bits >> 52) & 0x7ff;
   if (biased == 0x7ff || (biased == 0 && fraction == 0)) return fallback(v, out);  // inf, nan, +-0
-  std::uint64_t m;
-  int e;
-  if (biased == 0) {  // subnormal
-    m = fraction;
-    e = -1074;
-  } else {
-    m = fraction | (std::uint64_t(1) << 52);
-    e = biased - 1075;
-  }
+  const bool normal = biased != 0;  // else subnormal: no implicit bit, the exponent of biased 1
+  const std::uint64_t m = fraction | (std::uint64_t(normal) << 52);
+  const int e = (normal ? biased : 1) - 1075;
   const int lz = __builtin_clzll(m);
   const std::uint64_t mn = m << lz;
   const int en = e - lz;
@@ -127,8 +126,9 @@ __attribute__((always_inline)) inline char* format(double v, char* out) {
   // round half: fraction (frac_hi, t_lo) in units of 2^-s against h = 2^(s-1) (or 5 2^s for the
   // 18-digit case); the true x lies in [T, T + 2) units, so h - 1 and h cannot be decided
   const std::uint64_t h = big ? std::uint64_t(5) << r : std::uint64_t(1) << (r - 1);
-  if ((frac_hi == h && t_lo == 0) || (frac_hi == h - 1 && t_lo == ~std::uint64_t(0))) return fallback(v, out);
-  d += frac_hi > h || (frac_hi == h && t_lo != 0);
+  const u128 frac = (u128(frac_hi) << 64) | t_lo, half = u128(h) << 64;
+  if (frac - (half - 1) < 2) return fallback(v, out);  // frac is half - 1 or half
+  d += frac > half;
   if (d == kE17) {
     d = kE16;
     ++exp10;
@@ -138,9 +138,9 @@ __attribute__((always_inline)) inline char* format(double v, char* out) {
   const std::uint64_t upper = d / 100000000;  // the first nine digits
   const std::uint32_t c0 = std::uint32_t(upper / 100000000);
   std::uint64_t w1, w2;
-  digits16(std::uint32_t(upper - std::uint64_t(c0) * 100000000), std::uint32_t(d - upper * 100000000), w1, w2);
-  // significant digits, trailing zeros dropped (the last digit is the highest byte; c0 > 0)
-  const int n = w2 != 0 ? 17 - __builtin_clzll(w2) / 8 : w1 != 0 ? 9 - __builtin_clzll(w1) / 8 : 1;
+  // significant digits, trailing zeros dropped (c0 > 0)
+  const int n = 17 - digits16(std::uint32_t(upper - std::uint64_t(c0) * 100000000),
+                              std::uint32_t(d - upper * 100000000), w1, w2);
   constexpr std::uint64_t kZeros = 0x3030303030303030ull;  // '0' in every byte
   const char first = char('0' + c0);
   *out = '-';
@@ -172,28 +172,25 @@ __attribute__((always_inline)) inline char* format(double v, char* out) {
     store8(out + 9, w2 | kZeros);
     return out + n;
   }
-  // ddd.ddd: the 17 digits with the point after `whole` of them, shifted in registers (the
-  // digits as a 128-bit number of bytes 0..15 and the last one)
+  // ddd.ddd: the first digit, then A = digits 1..8 and B = digits 9..16 with the point after
+  // `whole` digits: put into the word (A or B) it falls in by masks and shifts, no branch
   const int whole = exp10 + 1;  // 1 .. 17
-  const u128 x = (u128(first) | (u128(w1 | kZeros) << 8) | (u128(w2 | kZeros) << 72));
-  const char last = char('0' + (w2 >> 56));
-  if (whole >= 16) {
-    store8(out, std::uint64_t(x));
-    store8(out + 8, std::uint64_t(x >> 64));
-    if (whole == 17) {
-      out[16] = last;
-      return out + 17;
-    }
-    out[16] = '.';
-    out[17] = last;
-    return out + (n > 16 ? 18 : 16);
+  const std::uint64_t a = w1 | kZeros, b = w2 | kZeros;
+  out[0] = first;
+  if (whole == 17) {
+    store8(out + 1, a);
+    store8(out + 9, b);
+    return out + 17;
   }
-  const u128 low = (u128(1) << (8 * whole)) - 1;
-  const u128 y = (x & low) | (u128('.') << (8 * whole)) | ((x & ~low) << 8);
-  store8(out, std::uint64_t(y));
-  store8(out + 8, std::uint64_t(y >> 64));
-  out[16] = char(x >> 120);
-  out[17] = last;
+  const int k = whole - 1;   // digits of A:B before the point, 0 .. 15
+  const bool in_a = k < 8;
+  const int j = k & 7;       // ... of the word the point falls in
+  const std::uint64_t word = in_a ? a : b;
+  const std::uint64_t upto = ~std::uint64_t(0) >> (56 - 8 * j);  // bytes 0 .. j
+  const std::uint64_t dotted = (word & (upto >> 8)) | (std::uint64_t('.') << (8 * j)) | ((word << 8) & ~upto);
+  store8(out + 1, in_a ? dotted : a);
+  store8(out + 9, in_a ? (a >> 56) | (b << 8) : dotted);
+  out[17] = char(b >> 56);
   return out + (n > whole ? n + 1 : whole);
 }
 

@@ -21,3 +21,12 @@ if(NOT SEAPKM_SANITIZE AND NOT SEAPKM_SANITIZE_THREAD)
 endif()
 # the model-file tests read the shipped examples/models
 target_compile_definitions(seapkm_tests PRIVATE SEAPKM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# test_format_g17.cpp (in seapkm_tests through the glob above) once more against the portable
+# digit path of cpp/src/format_g17.cpp, the one builds without SSE2 take
+add_executable(seapkm_format_g17_scalar_tests ${CMAKE_CURRENT_SOURCE_DIR}/test_format_g17.cpp
+               ${PROJECT_SOURCE_DIR}/cpp/src/format_g17.cpp)
+target_compile_definitions(seapkm_format_g17_scalar_tests PRIVATE SEAPKM_FORMAT_G17_SCALAR)
+target_include_directories(seapkm_format_g17_scalar_tests PRIVATE ${PROJECT_SOURCE_DIR}/cpp/include)
+target_link_libraries(seapkm_format_g17_scalar_tests PRIVATE GTest::gtest GTest::gtest_main)
+gtest_discover_tests(seapkm_format_g17_scalar_tests TEST_PREFIX scalar. DISCOVERY_TIMEOUT 60)
