@@ -17,6 +17,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstdlib>
 #include <memory>
 #include <string>
 #include <thread>
@@ -72,6 +73,19 @@ void format_blocks(const Columns& c, size_t n, TextBlock* const* blocks) {
 
 class CsvFormatter {
  public:
+  CsvFormatter() {
+#if defined(__GLIBC__)
+    // glibc serves blocks above its mmap threshold (128 KiB at first) by fresh mmaps, so every
+    // chunk's solver outputs (arrays of up to 6 MB) fault in fresh zeroed pages, unless a freed
+    // mmapped block has raised the threshold (to its size, up to 32 MiB). The former CSV route
+    // freed a 28 MB bytes object per chunk and so had the solver reuse its memory; this one keeps
+    // its buffers, and frees one such block once instead (measured: 0.4 us per torso sample of
+    // solver time, docs/performance.md "End to end").
+    void* volatile block = std::malloc(size_t(31) << 20);
+    std::free(block);
+#endif
+  }
+
   nb::list format(const std::vector<nb::ndarray<const double, nb::ndim<1>, nb::device::cpu>>& columns,
                   int threads) {
     Columns c;
