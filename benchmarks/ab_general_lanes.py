@@ -1,7 +1,9 @@
 """Old against new seapkm_bench on the general models (docs/performance.md, "Limbs as SIMD lanes",
 general models): writes each model's 10^4 samples of its example trajectory as benchmarks/run.py
 does, runs the two binaries alternately for ROUNDS rounds (medians of seapkm_full and seapkm_u),
-then compares the new binary's --dump of every SIMD path against SEAPKM_SIMD=scalar.
+then compares the new binary's --dump of every SIMD path against SEAPKM_SIMD=scalar, and each
+path's new dump against the old binary's on the same path (the accuracy against the previous
+build). --rounds 0 skips the timing.
 
     python benchmarks/ab_general_lanes.py OLD_seapkm_bench NEW_seapkm_bench [--rounds 5] [--work DIR]
 """
@@ -58,25 +60,30 @@ def main():
                 d = bench(exe, a.work, m, ("--min-seconds", "0.5"))
                 t[m][tag + "_full"].append(d["seapkm_full_ns"] / 1e3)
                 t[m][tag + "_u"].append(d["seapkm_u_ns"] / 1e3)
-    print("| model | seapkm_full before | after | | seapkm_u before | after | |")
-    print("|---|---|---|---|---|---|---|")
-    for m in MODELS:
+    if a.rounds > 0:
+        print("| model | seapkm_full before | after | | seapkm_u before | after | |")
+        print("|---|---|---|---|---|---|---|")
+    for m in MODELS if a.rounds > 0 else ():
         f0, f1, u0, u1 = (statistics.median(t[m][k]) for k in ("old_full", "new_full", "old_u", "new_u"))
         print(f"| {m} | {f0:.2f} | {f1:.2f} | {f0 / f1:.2f}x | {u0:.2f} | {u1:.2f} | {u0 / u1:.2f}x |")
-    print("\nmax |path - scalar| / max |scalar| over all samples, u / du / d2u / tau")
+    paths = ("scalar", "generic", "avx2", "avx512")
+    dumps = {}
     for m in MODELS:
-        dumps = {}
-        for path in ("scalar", "generic", "avx2", "avx512"):
-            p = os.path.join(a.work, f"{m}_{path}.bin")
-            bench(a.new, a.work, m, ("--min-seconds", "0.01", "--dump", p), dict(os.environ, SEAPKM_SIMD=path))
-            dumps[path] = np.fromfile(p)
-        ref = dumps["scalar"].reshape(N, 4, -1)
-        cols = []
-        for path in ("generic", "avx2", "avx512"):
-            x = dumps[path].reshape(N, 4, -1)
-            e = [np.abs(x[:, k] - ref[:, k]).max() / np.abs(ref[:, k]).max() for k in range(4)]
-            cols.append(path + " " + " / ".join(f"{v:.1e}" for v in e))
-        print(m, "|", " | ".join(cols))
+        for tag, exe in (("old", a.old), ("new", a.new)):
+            for path in paths:
+                p = os.path.join(a.work, f"{m}_{tag}_{path}.bin")
+                bench(exe, a.work, m, ("--min-seconds", "0.01", "--dump", p), dict(os.environ, SEAPKM_SIMD=path))
+                dumps[m, tag, path] = np.fromfile(p).reshape(N, 4, -1)
+
+    def relative(x, ref):
+        return " / ".join(f"{np.abs(x[:, k] - ref[:, k]).max() / np.abs(ref[:, k]).max():.1e}" for k in range(4))
+
+    print("\nmax |path - scalar| / max |scalar| over all samples, u / du / d2u / tau (new binary)")
+    for m in MODELS:
+        print(m, "|", " | ".join(p + " " + relative(dumps[m, "new", p], dumps[m, "new", "scalar"]) for p in paths[1:]))
+    print("\nmax |new - old| / max |old|, the same path, u / du / d2u / tau")
+    for m in MODELS:
+        print(m, "|", " | ".join(p + " " + relative(dumps[m, "new", p], dumps[m, "old", p]) for p in paths))
 
 
 if __name__ == "__main__":

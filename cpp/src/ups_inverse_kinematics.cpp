@@ -23,9 +23,10 @@ double rotation_angle(const Vector3& e, const Vector3& p, const Vector3& q) noex
 }
 
 // Subproblem 2: exp(e1 t1) exp(e2 t2) p = q for unit p, q and non-parallel unit axes through one
-// point. Up to two solutions; returns how many (0 if unreachable).
+// point. Up to two solutions; returns how many (0 if unreachable). With `mirror` (UpsGeometry's
+// u_mirror / s_mirror) the second solution is (t1 + pi, phi - t2), without trigonometry.
 int two_axis_rotation(const Vector3& e1, const Vector3& e2, const Vector3& p, const Vector3& q,
-                      double t1[2], double t2[2]) noexcept {
+                      bool mirror, double phi, double t1[2], double t2[2]) noexcept {
   // c = exp(e2 t2) p = exp(-e1 t1) q, written in the basis (e1, e2, e1 x e2)
   const double c12 = e1.dot(e2);
   const double den = c12 * c12 - 1.0;
@@ -36,10 +37,14 @@ int two_axis_rotation(const Vector3& e1, const Vector3& e2, const Vector3& p, co
   if (gamma2 < -1e-10) return 0;
   gamma2 = std::max(gamma2, 0.0);
   const double gamma = std::sqrt(gamma2);
-  for (int s = 0; s < 2; ++s) {
+  for (int s = 0; s < (mirror ? 1 : 2); ++s) {
     const Vector3 c = alpha * e1 + beta * e2 + (s == 0 ? gamma : -gamma) * n;
     t2[s] = rotation_angle(e2, p, c);
     t1[s] = rotation_angle(e1, c, q);
+  }
+  if (mirror) {
+    t1[1] = t1[0] + M_PI;
+    t2[1] = phi - t2[0];
   }
   return 2;
 }
@@ -63,7 +68,8 @@ bool ups_position_ik(const ChainModel& chain, const UpsGeometry& ups, const Pose
 
   // universal joint: turn the home leg direction into the current one
   double a1[2], a2[2];
-  if (two_axis_rotation(j[0].axis, j[1].axis, ups.home_direction, leg / length, a1, a2) == 0) return false;
+  if (two_axis_rotation(j[0].axis, j[1].axis, ups.home_direction, leg / length, ups.u_mirror, ups.u_phi, a1, a2) == 0)
+    return false;
   double best = INFINITY;
   for (int s = 0; s < 2; ++s) {
     const double t1 = wrap_near(a1[s], q_near[0]), t2 = wrap_near(a2[s], q_near[1]);
@@ -81,15 +87,22 @@ bool ups_position_ik(const ChainModel& chain, const UpsGeometry& ups, const Pose
   const Vector3& e4 = j[3].axis;
   const Vector3& e5 = j[4].axis;
   const Vector3& e6 = j[5].axis;
-  if (two_axis_rotation(e4, e5, e6, R_S * e6, a1, a2) == 0) return false;
+  if (two_axis_rotation(e4, e5, e6, R_S * e6, ups.s_mirror, ups.s_phi, a1, a2) == 0) return false;
   const Vector3 v = e6.unitOrthogonal();
   const Vector3 R_S_v = R_S * v;
   best = INFINITY;
+  double a6_first = 0.0;
   for (int s = 0; s < 2; ++s) {
     const double t4 = wrap_near(a1[s], q_near[3]), t5 = wrap_near(a2[s], q_near[4]);
     // any vector normal to e6 fixes the last angle: exp(e6 t6) v = (R4 R5)^T R_S v
-    const Vector3 w = rotate_back(e4, t4, R_S_v);
-    const double t6 = wrap_near(rotation_angle(e6, v, rotate_back(e5, t5, w)), q_near[5]);
+    double a6;
+    if (s == 1 && ups.s_mirror) {
+      a6 = a6_first + ups.s_psi;
+    } else {
+      const Vector3 w = rotate_back(e4, t4, R_S_v);
+      a6 = a6_first = rotation_angle(e6, v, rotate_back(e5, t5, w));
+    }
+    const double t6 = wrap_near(a6, q_near[5]);
     const double dist = std::abs(t4 - q_near[3]) + std::abs(t5 - q_near[4]) + std::abs(t6 - q_near[5]);
     if (dist < best) {
       best = dist;

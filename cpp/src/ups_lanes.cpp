@@ -3,6 +3,7 @@
 #include "ups_lanes.hpp"
 
 #include <atomic>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 
@@ -58,6 +59,11 @@ void set(double (&dst)[lanes::kLanes], int l, double v) noexcept {
 void set3(double (&dst)[3][lanes::kLanes], int l, const Vector3& v) noexcept {
   for (int i = 0; i < 3; ++i) dst[i][l] = v[i];
 }
+void set_angle(double (&dst)[3][lanes::kLanes], int l, double t) noexcept {
+  dst[0][l] = t;
+  dst[1][l] = std::cos(t);
+  dst[2][l] = std::sin(t);
+}
 
 }  // namespace
 
@@ -108,6 +114,11 @@ std::shared_ptr<const lanes::LaneModel> make_lane_model(const PkmModel& model) {
   }
   auto m = std::make_shared<lanes::LaneModel>();  // value-initialised: all zero
   m->n_dyn = nd;
+  m->u_mirror = m->s_mirror = 1;
+  for (int l = 0; l < lanes::kLimbs; ++l) {
+    m->u_mirror &= model.ups[l].u_mirror ? 1 : 0;
+    m->s_mirror &= model.ups[l].s_mirror ? 1 : 0;
+  }
   m->actuated_joint = ka;
   for (int k = 0; k < nd; ++k) m->massless[k] = model.limbs[0].massless(k) ? 1 : 0;
   for (int i = 0; i < 3; ++i) m->gravity[i] = model.gravity[i];
@@ -151,6 +162,9 @@ std::shared_ptr<const lanes::LaneModel> make_lane_model(const PkmModel& model) {
       set(m->s_pp, lane, p.squaredNorm());
       set3(m->s_v, lane, p.unitOrthogonal());
     }
+    set_angle(m->u_phi, lane, g.u_phi);
+    set_angle(m->s_phi, lane, g.s_phi);
+    set_angle(m->s_psi, lane, g.s_psi);
     for (int k = 0; k < 5; ++k) {
       set3(m->X_axis[k], lane, k == 2 ? Vector3(c.X[k].tail<3>()) : Vector3(c.X[k].head<3>()));
       set3(m->B_r[k], lane, c.B[k].r);

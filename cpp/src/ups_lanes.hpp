@@ -26,6 +26,11 @@ struct LaneModel {
   double u_c12[kLanes], u_den[kLanes], u_n[3][kLanes], u_nn[kLanes], u_e2p[kLanes], u_pp[kLanes];
   double s_c12[kLanes], s_den[kLanes], s_n[3][kLanes], s_nn[kLanes], s_e2p[kLanes], s_pp[kLanes];
   double s_v[3][kLanes];           // a unit vector normal to axis 5 (fixes the last angle)
+  // second branches without trigonometry where every limb allows it (seapkm::UpsGeometry's
+  // u_mirror, s_mirror): the constant angles phi, psi with their cosines and sines
+  int u_mirror = 0, s_mirror = 0;
+  double u_phi[3][kLanes];         // angle, cos, sin
+  double s_phi[3][kLanes], s_psi[3][kLanes];
   // chain: body-fixed screw axes of joints 0..4 (world-aligned body frames), B_k translations,
   // the tip joint's general screw X_5 and B_5 (rotation column-major, translation)
   double X_axis[5][3][kLanes];

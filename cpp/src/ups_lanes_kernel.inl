@@ -10,7 +10,7 @@
 //
 // The algorithms are the scalar route's, lane-wise and in the same order of operations where
 // that is cheap: the closed-form U-P-S inverse kinematics (both branches, chosen by the same
-// distance to the warm start; cos/sin of each angle from the closed form's own (x, y) pair instead
+// distance to the warm start, the second from the first where the axes allow; cos/sin of each angle from the closed form's own (x, y) pair instead
 // of sincos of the angle), forward kinematics on the sparse screws, the terminal Jacobian from
 // the world poses, its block inverse (docs/performance.md, second pass, item 5), dq .. d4q with
 // the Jacobian derivatives (docs/theory.md), the twists and wrenches of the bodies with mass, and
@@ -192,6 +192,19 @@ inline angle make_angle(vd y, vd x) noexcept {
   return {vatan2(y, x), z ? bc(1.0) : x / r, z ? bc(0.0) : y / r};
 }
 
+// The angle pairs of the second branches (docs/theory.md section 4): t + pi, phi - t, t + psi
+// for a constant (phi, cos phi, sin phi) given as the v3 (t, c, s)
+inline angle turned_by_pi(const angle& a) noexcept {
+  constexpr double kPi = 3.14159265358979323846;
+  return {a.t + kPi, -a.c, -a.s};
+}
+inline angle reflected(const v3& phi, const angle& a) noexcept {
+  return {phi.x - a.t, phi.y * a.c + phi.z * a.s, phi.z * a.c - phi.y * a.s};
+}
+inline angle turned_by(const v3& psi, const angle& a) noexcept {
+  return {a.t + psi.x, a.c * psi.y - a.s * psi.z, a.s * psi.y + a.c * psi.z};
+}
+
 // Subproblem 1: the angle about the unit axis e that turns p into q (components along e ignored)
 inline angle rotation_angle(const v3& e, const v3& p, const v3& q) noexcept {
   const v3 pp = p - dot(e, p) * e;
@@ -321,10 +334,16 @@ void solve_group(const LaneModel& M, const LaneInput& in, LaneOutput& out, const
     const vd gamma = vsqrt(gamma2);
     angle a1[2], a2[2];
     vd t1[2], t2[2], dist[2];
-    for (int s = 0; s < 2; ++s) {
+    for (int s = 0; s < (M.u_mirror ? 1 : 2); ++s) {
       const v3 c = (alpha * e[0] + beta * e[1]) + (s == 0 ? gamma : -gamma) * n;
       a2[s] = rotation_angle(e[1], p, c);
       a1[s] = rotation_angle(e[0], c, qv2);
+    }
+    if (M.u_mirror) {  // the second solution (t1 + pi, phi - t2), as ups_inverse_kinematics.cpp
+      a1[1] = turned_by_pi(a1[0]);
+      a2[1] = reflected(ld3(M.u_phi, o), a2[0]);
+    }
+    for (int s = 0; s < 2; ++s) {
       t1[s] = wrap_near(a1[s].t, qn[0]);
       t2[s] = wrap_near(a2[s].t, qn[1]);
       dist[s] = vabs(t1[s] - qn[0]) + vabs(t2[s] - qn[1]);
@@ -357,14 +376,21 @@ void solve_group(const LaneModel& M, const LaneInput& in, LaneOutput& out, const
     const v3 R_S_v = mul(R_S, v);
     angle a4[2], a5[2], a6[2];
     vd t4[2], t5[2], t6[2], dist[2];
-    for (int s = 0; s < 2; ++s) {
+    for (int s = 0; s < (M.s_mirror ? 1 : 2); ++s) {
       const v3 c = (alpha * e[3] + beta * e[4]) + (s == 0 ? gamma : -gamma) * n;
       a5[s] = rotation_angle(e[4], p, c);
       a4[s] = rotation_angle(e[3], c, qv);
-      t4[s] = wrap_near(a4[s].t, qn[3]);
-      t5[s] = wrap_near(a5[s].t, qn[4]);
       const v3 w = rotate_back(e[3], a4[s].c, a4[s].s, R_S_v);
       a6[s] = rotation_angle(e[5], v, rotate_back(e[4], a5[s].c, a5[s].s, w));
+    }
+    if (M.s_mirror) {  // the second solution (t4 + pi, phi - t5, t6 + psi)
+      a4[1] = turned_by_pi(a4[0]);
+      a5[1] = reflected(ld3(M.s_phi, o), a5[0]);
+      a6[1] = turned_by(ld3(M.s_psi, o), a6[0]);
+    }
+    for (int s = 0; s < 2; ++s) {
+      t4[s] = wrap_near(a4[s].t, qn[3]);
+      t5[s] = wrap_near(a5[s].t, qn[4]);
       t6[s] = wrap_near(a6[s].t, qn[5]);
       dist[s] = vabs(t4[s] - qn[3]) + vabs(t5[s] - qn[4]) + vabs(t6[s] - qn[5]);
     }

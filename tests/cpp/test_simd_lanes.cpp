@@ -7,6 +7,7 @@
 #include <functional>
 
 #include "../../cpp/src/ups_lanes.hpp"
+#include "seapkm/algorithm/limb_inverse_kinematics.hpp"
 #include "seapkm/algorithm/simd.hpp"
 #include "simd_paths.hpp"
 #include "test_helpers.hpp"
@@ -21,8 +22,10 @@ using test::scalar_then_lane_paths;
 using test::supported_lane_paths;
 
 // A seeded random 6-UPS: anchors in pairs around two circles (the hexapod anchor layout, pair
-// angles 120 k +- half-gap), random S axes, masses, centres of mass and SEA parameters.
-GoughStewart random_hexapod(Rng& rng) {
+// angles 120 k +- half-gap), random S axes, masses, centres of mass and SEA parameters. With
+// perpendicular_u the U axes are perpendicular (the second IK branch then comes from the first,
+// UpsGeometry::u_mirror); the S axes, columns of a rotation, always are.
+GoughStewart random_hexapod(Rng& rng, bool perpendicular_u = false) {
   GoughStewart gs;
   gs.home = Pose(Eigen::AngleAxisd(rng.uniform(-0.3, 0.3), Vector3::UnitZ()).toRotationMatrix(),
                  Vector3(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), rng.uniform(0.4, 0.6)));
@@ -42,7 +45,8 @@ GoughStewart random_hexapod(Rng& rng) {
     gs.d[i] = d;
     // U axes: a random pair normal to the leg (not necessarily orthogonal to each other)
     const Vector3 u1 = d.cross(rng.unit_vector()).normalized();
-    const Vector3 u2 = Eigen::AngleAxisd(rng.uniform(1.2, 1.9), d).toRotationMatrix() * u1;
+    const double u_angle = rng.uniform(1.2, 1.9);
+    const Vector3 u2 = Eigen::AngleAxisd(perpendicular_u ? kPi / 2 : u_angle, d).toRotationMatrix() * u1;
     LimbSpec limb;
     limb.actuated = 2;
     limb.joints.resize(6);
@@ -152,9 +156,12 @@ TEST(SimdLanes, EveryCompiledPathAgreesWithTheScalarRouteOnRandomHexapods) {
   double worst = 0.0;
   for (int seed = 0; seed < 6; ++seed) {
     Rng rng(1300 + seed);
-    const GoughStewart gs = random_hexapod(rng);
+    const bool perpendicular_u = seed >= 3;  // both U branch routes, each against the scalar one
+    const GoughStewart gs = random_hexapod(rng, perpendicular_u);
     const PkmModel model = gs.model();
     ASSERT_TRUE(uses_simd_lanes(model)) << "seed " << seed;
+    ASSERT_EQ(model.lane_model->u_mirror, perpendicular_u ? 1 : 0) << "seed " << seed;
+    ASSERT_EQ(model.lane_model->s_mirror, 1) << "seed " << seed;
     const TaskTrajectory traj(rng, 1.0, 3.0);
     ASSERT_TRUE(set_simd_path(SimdPath::scalar));
     const TrajectoryRun ref = solve_trajectory(model, traj, 400, 0.01);
@@ -181,6 +188,74 @@ TEST(SimdLanes, EveryCompiledPathAgreesWithTheScalarRouteOnRandomHexapods) {
     }
   }
   std::printf("worst error / tolerance over all paths, models and outputs: %.3g\n", worst);
+}
+
+// The second IK branch of each two-axis subproblem from the first (t + pi, phi - t, t + psi;
+// docs/theory.md section 4) against solving both, on the scalar route and on every lane path:
+// poses along random trajectories, warm starts at random (so either branch is the nearest).
+PkmModel without_mirror_branches(const PkmModel& model) {
+  PkmModel m = model;
+  for (UpsGeometry& g : m.ups) g.u_mirror = g.s_mirror = false;
+  auto lanes_copy = std::make_shared<lanes::LaneModel>(*model.lane_model);
+  lanes_copy->u_mirror = lanes_copy->s_mirror = 0;
+  m.lane_model = lanes_copy;
+  return m;
+}
+
+TEST(SimdLanes, SecondBranchFromTheFirstEqualsSolvingBoth) {
+  double worst = 0.0;
+  int switched = 0, poses = 0;
+  for (int seed = 0; seed < 4; ++seed) {
+    Rng rng(5100 + seed);
+    const GoughStewart gs = random_hexapod(rng, true);
+    const PkmModel model = gs.model();
+    for (int l = 0; l < 6; ++l) {
+      ASSERT_TRUE(model.ups[l].u_mirror && model.ups[l].s_mirror) << "seed " << seed << " limb " << l;
+    }
+    const PkmModel both = without_mirror_branches(model);
+    const TaskTrajectory traj(rng, 1.0, 3.0);
+    for (int i = 0; i < 200; ++i) {
+      const Pose C_p = task_pose_reference(model.platform_home, traj(0.01 * i).col(0));
+      for (int l = 0; l < 6; ++l) {
+        Vector6 first = Vector6::Zero();
+        for (int w = 0; w < 2; ++w) {
+          const Vector6 q_near = rng.vec6(-kPi, kPi);
+          Vector6 q_mirror, q_both;
+          ASSERT_TRUE(ups_position_ik(model.limbs[l], model.ups[l], model.platform_home, C_p, q_near, q_mirror));
+          ASSERT_TRUE(ups_position_ik(both.limbs[l], both.ups[l], both.platform_home, C_p, q_near, q_both));
+          // the same branch, equal to rounding: the angles reach 2 pi (ulp 8.9e-16), and each
+          // route's atan2, the sums t + pi, phi - t and the S's third angle (which carries the
+          // first two) round on their own; measured 5.4e-15 over these poses
+          worst = std::max(worst, (q_mirror - q_both).cwiseAbs().maxCoeff());
+          if (w == 0) first = q_mirror;
+          else if (std::abs(std::remainder(q_mirror[0] - first[0], 2 * kPi)) > 1.0) ++switched;
+          ++poses;
+        }
+      }
+    }
+  }
+  EXPECT_LE(worst, 1e-14);
+  EXPECT_GT(switched, poses / 8) << "the random warm starts should pick both branches";
+  std::printf("largest joint difference %.3g over %d limb poses, %d of them on both branches\n", worst, poses, switched);
+}
+
+TEST(SimdLanes, SecondBranchFromTheFirstAgreesOnEveryLanePath) {
+  SimdPathGuard guard;
+  Rng rng(5200);
+  const GoughStewart gs = random_hexapod(rng, true);
+  const PkmModel model = gs.model();
+  const PkmModel both = without_mirror_branches(model);
+  const TaskTrajectory traj(rng, 1.0, 3.0);
+  for (SimdPath p : scalar_then_lane_paths()) {
+    ASSERT_TRUE(set_simd_path(p));
+    const TrajectoryRun a = solve_trajectory(model, traj, 300, 0.01), b = solve_trajectory(both, traj, 300, 0.01);
+    ASSERT_EQ(a.rows.size(), b.rows.size());
+    for (const BlockError& blk : kBlocks) {
+      double cond = 0.0;
+      // the angles differ by the rounding of t + pi against atan2; A u = b amplifies it by cond(A)
+      EXPECT_LE(block_error(a, b, blk, &cond), 2e-14) << to_string(p) << " " << blk.name << " (cond A " << cond << ")";
+    }
+  }
 }
 
 TEST(SimdLanes, EveryPathIsDeterministic) {

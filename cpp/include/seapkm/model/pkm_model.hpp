@@ -66,6 +66,14 @@ struct UpsGeometry {
   double home_length = 0.0;                   // |s - b| at home
   Vector3 home_direction = Vector3::Zero();   // (s - b) / |s - b| at home, world
   double prismatic_sign = 1.0;                // +1 if the P axis points from b to s
+  // The second solution of a two-axis subproblem from the first, without trigonometry
+  // (docs/theory.md section 4, "The second branch"): where the two axes are perpendicular and the
+  // turned vector is perpendicular to the second, the other U solution is (q1 + pi, u_phi - q2)
+  // and the other S solution (q4 + pi, s_phi - q5, q6 + s_psi). Otherwise both are solved.
+  bool u_mirror = false;
+  double u_phi = 0.0;
+  bool s_mirror = false;
+  double s_phi = 0.0, s_psi = 0.0;
 };
 
 namespace lanes {
