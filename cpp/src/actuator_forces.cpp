@@ -218,7 +218,11 @@ PkmStatus actuator_forces_impl(const PkmModel& model, PkmData& data, const PkmOp
     // the hexapod: A u = b in platform-twist space (H invertible drops out)
     const Eigen::Map<const Matrix6> A(data.A.data()), dA(data.dA.data()), d2A(data.d2A.data());
     data.A_lu.compute(A);
-    data.actuation_condition = 1.0 / data.A_lu.rcond();
+    // the exact 1-norm condition number, as for the limbs and the task-space models (the LU's
+    // rcond() estimate is a lower bound, up to 1.6x low here, and costs more than the inverse)
+    Matrix6 A_inv;
+    const double cond = inverse6(A, A_inv) ? A.cwiseAbs().colwise().sum().maxCoeff() * A_inv.cwiseAbs().colwise().sum().maxCoeff() : INFINITY;
+    data.actuation_condition = std::isnan(cond) ? INFINITY : cond;
     if (!(data.actuation_condition <= options.max_condition)) {
       data.status = PkmStatus::actuation_singular;
       data.failed_value = data.actuation_condition;

@@ -338,12 +338,12 @@ def test_skew_helper_is_the_cross_product():
 
 
 @pytest.mark.parametrize("index", MODEL_INDICES[:5], ids=MODEL_IDS[:5])
-def test_reported_condition_numbers_estimate_the_1_norm_condition_numbers(index):
+def test_reported_condition_numbers_are_the_1_norm_condition_numbers(index):
     """actuation_condition and limb_condition against numpy's exact 1-norm condition numbers of
     the actuator matrix A and of each limb Jacobian (from seapkm.chain_jacobian_derivatives of a
-    Chain built from the limb dict at the solved q). The library reports LU-based estimates
-    (1 / rcond), which are lower bounds: require cond_1 / reported in [1 - 1e-12, 3] (measured
-    1.0-1.6)."""
+    Chain built from the limb dict at the solved q). Both are exact, |M|_1 |M^-1|_1 from an
+    inverse (numpy's from its own), so they agree to the rounding of the inverses, cond * eps
+    relative (cond < 1e3 here): require 1e-9."""
     model, trajs = model_and_trajectories(index)
     chains = [seapkm.Chain(limb["joints"], limb["bodies"], model.gravity, tip=model.platform_home)
               for limb in model.spec["limbs"]]
@@ -353,9 +353,9 @@ def test_reported_condition_numbers_estimate_the_1_norm_condition_numbers(index)
             out = solver.solve_task_batch(x[None])
             assert out["failed_index"] < 0
             ratio = np.linalg.cond(solver.actuator_matrix()[0], 1) / out["actuation_condition"][0]
-            assert 1 - 1e-12 <= ratio <= 3, ratio
+            assert abs(ratio - 1) <= 1e-9, ratio
             for l, chain in enumerate(chains):
                 q = out["q"][0, l]
                 J = seapkm.chain_jacobian_derivatives(chain, q, 0 * q, 0 * q, 0 * q)[0]
                 ratio = np.linalg.cond(J, 1) / out["limb_condition"][0, l]
-                assert 1 - 1e-12 <= ratio <= 3, (l, ratio)
+                assert abs(ratio - 1) <= 1e-9, (l, ratio)
