@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "seapkm/algorithm/jacobian_derivatives.hpp"
-#include "seapkm/algorithm/twist_derivatives.hpp"
+#include "seapkm/algorithm/forward_kinematics.hpp"
 
 namespace seapkm {
 
@@ -21,6 +21,73 @@ void task_screws(const PkmModel& model, PkmData& data) noexcept {
     data.dH.col(i) = data.task.dJ.col(k);
     data.d2H.col(i) = data.task.d2J.col(k);
   }
+}
+
+// The value and first three time derivatives of a scalar (a jet), and the rules that carry them:
+// the Leibniz product and sin/cos of a function of time.
+using Jet = Eigen::Vector4d;
+
+Jet jet_product(const Jet& f, const Jet& g) noexcept {
+  return Jet(f[0] * g[0], f[1] * g[0] + f[0] * g[1], f[2] * g[0] + 2.0 * f[1] * g[1] + f[0] * g[2],
+             f[3] * g[0] + 3.0 * (f[2] * g[1] + f[1] * g[2]) + f[0] * g[3]);
+}
+
+// sin and cos of phi(t) from phi's jet (s = sin phi, c = cos phi at t)
+void sin_cos_jets(const Jet& phi, double s, double c, Jet& sin_jet, Jet& cos_jet) noexcept {
+  const double p1 = phi[1], p2 = phi[2], p3 = phi[3], p11 = p1 * p1;
+  sin_jet = Jet(s, c * p1, c * p2 - s * p11, c * (p3 - p11 * p1) - 3.0 * s * p1 * p2);
+  cos_jet = Jet(c, -s * p1, -s * p2 - c * p11, -s * (p3 - p11 * p1) - 3.0 * c * p1 * p2);
+}
+
+// Pose and body-twist derivatives of the task parameterisation in closed form (docs/theory.md
+// section 4, "Platform motion"): R = R_home Rx(a) Ry(b) Rz(c), r = r_home + (x, y, z),
+//   omega = da (cb cc, -cb sc, sb) + db (sc, cc, 0) + dc (0, 0, 1),   v = R^T dr,
+// omega's derivatives by jets of the products, v's by d/dt (R^T y) = -omega x (R^T y) + R^T dy.
+// The same values as the task chain's forward twist recursion, to rounding, at a fraction of
+// its cost.
+struct TaskAngles {
+  double sa, ca, sb, cb, sc, cc;
+};
+
+TaskAngles task_angles(const Vector6& x) noexcept {
+  TaskAngles t;
+  t.sa = std::sin(x[3]), t.ca = std::cos(x[3]);
+  t.sb = std::sin(x[4]), t.cb = std::cos(x[4]);
+  t.sc = std::sin(x[5]), t.cc = std::cos(x[5]);
+  return t;
+}
+
+Pose task_pose(const Pose& home, const Vector6& x, const TaskAngles& t) noexcept {
+  Matrix3 M;  // Rx(a) Ry(b) Rz(c)
+  M << t.cb * t.cc, -t.cb * t.sc, t.sb,                                           //
+      t.ca * t.sc + t.sa * t.sb * t.cc, t.ca * t.cc - t.sa * t.sb * t.sc, -t.sa * t.cb,  //
+      t.sa * t.sc - t.ca * t.sb * t.cc, t.sa * t.cc + t.ca * t.sb * t.sc, t.ca * t.cb;
+  return Pose(home.R * M, home.r + x.head<3>());
+}
+
+void task_twists(const Eigen::Matrix<double, 6, 5>& x, const TaskAngles& t, const Matrix3& R, Vector6* V[4]) noexcept {
+  Jet sb, cb, sc, cc;
+  sin_cos_jets(x.block<1, 4>(4, 0).transpose(), t.sb, t.cb, sb, cb);
+  sin_cos_jets(x.block<1, 4>(5, 0).transpose(), t.sc, t.cc, sc, cc);
+  const Jet da = x.block<1, 4>(3, 1).transpose(), db = x.block<1, 4>(4, 1).transpose(),
+            dc = x.block<1, 4>(5, 1).transpose();
+  const Jet cbcc = jet_product(cb, cc), cbsc = jet_product(cb, sc);
+  const Jet wx = jet_product(da, cbcc) + jet_product(db, sc);
+  const Jet wy = jet_product(db, cc) - jet_product(da, cbsc);
+  const Jet wz = jet_product(da, sb) + dc;
+  Vector3 w[4];  // omega and its derivatives
+  for (int n = 0; n < 4; ++n) w[n] = Vector3(wx[n], wy[n], wz[n]);
+  // f[k][n] = n-th derivative of R^T r^(k+1), k + n <= 3
+  Vector3 f[4][4];
+  for (int k = 0; k < 4; ++k) f[k][0].noalias() = R.transpose() * x.block<3, 1>(0, k + 1);
+  static constexpr double kBinomial[3][3] = {{1, 0, 0}, {1, 1, 0}, {1, 2, 1}};
+  for (int k = 2; k >= 0; --k)
+    for (int n = 1; n + k <= 3; ++n) {
+      Vector3 d = f[k + 1][n - 1];
+      for (int j = 0; j < n; ++j) d -= kBinomial[n - 1][j] * w[j].cross(f[k][n - 1 - j]);
+      f[k][n] = d;
+    }
+  for (int n = 0; n < 4; ++n) *V[n] << w[n], f[0][n];
 }
 
 }  // namespace
@@ -41,23 +108,20 @@ void expand_task(const PkmModel& model, PkmData& data, const TaskDerivatives& x)
 
 void platform_pose(const PkmModel& model, PkmData& data, const TaskDerivatives& x) noexcept {
   expand_task(model, data, x);
-  forward_kinematics(model.task_chain, data.task, data.x_full.col(0));
-  data.C_p = data.task.C[model.task_chain.n - 1];
+  data.C_p = task_pose(model.platform_home, data.x_full.col(0), task_angles(data.x_full.col(0)));
 }
 
 void platform_motion(const PkmModel& model, PkmData& data, const TaskDerivatives& x) noexcept {
-  const ChainModel& chain = model.task_chain;
   expand_task(model, data, x);
-  forward_kinematics(chain, data.task, data.x_full.col(0));
-  twist_derivatives(chain, data.task, data.x_full.col(1), data.x_full.col(2), data.x_full.col(3),
-                    data.x_full.col(4), 3, false);
-  const int n = chain.n - 1;
-  data.C_p = data.task.C[n];
-  data.V_p = data.task.V[n];
-  data.dV_p = data.task.dV[n];
-  data.d2V_p = data.task.d2V[n];
-  data.d3V_p = data.task.d3V[n];
-  if (!model.twist_space_square) task_screws(model, data);
+  const TaskAngles t = task_angles(data.x_full.col(0));
+  data.C_p = task_pose(model.platform_home, data.x_full.col(0), t);
+  Vector6* V[4] = {&data.V_p, &data.dV_p, &data.d2V_p, &data.d3V_p};
+  task_twists(data.x_full, t, data.C_p.R, V);
+  if (!model.twist_space_square) {
+    // the task screws are the task chain's Jacobian: its forward kinematics first
+    forward_kinematics(model.task_chain, data.task, data.x_full.col(0));
+    task_screws(model, data);
+  }
 }
 
 PkmStatus task_coordinates_from_pose(const PkmModel& model, PkmData& data, const PkmOptions& options) noexcept {

@@ -59,6 +59,31 @@ TEST(Pkm, PlatformMotionMatchesTaskParameterisationAndItsDerivatives) {
   }
 }
 
+TEST(Pkm, PlatformMotionClosedFormEqualsTheTaskChainRecursion) {
+  // platform_motion's closed form (docs/theory.md section 4) against the forward twist recursion
+  // of the task chain P P P R R R it replaced, on random jets with large angles and rates; the
+  // two round differently: 1e-14 relative to max(1, the largest component) (measured 1.8e-15)
+  Fixture f;
+  PkmData data(f.model);
+  ChainData chain_data(f.model.task_chain);
+  Worst wC("C_p: closed form vs task chain", 1e-14), wV("V_p..d3V_p: closed form vs task chain", 1e-14);
+  Rng rng(14100);
+  for (int i = 0; i < 2000; ++i) {
+    TaskDerivatives x;
+    for (int k = 0; k < 5; ++k) x.col(k) = rng.vec6(-1.0, 1.0) * std::pow(rng.uniform(0.5, 20.0), k);
+    x.col(0).tail<3>() = rng.vec(-3.0, 3.0);  // angles beyond +-pi/2 too
+    platform_motion(f.model, data, x);
+    const ChainModel& chain = f.model.task_chain;
+    forward_kinematics(chain, chain_data, x.col(0));
+    twist_derivatives(chain, chain_data, x.col(1), x.col(2), x.col(3), x.col(4), 3, false);
+    const int n = chain.n - 1;
+    wC.add(pose_error(data.C_p, chain_data.C[n]));
+    const Vector6* closed[4] = {&data.V_p, &data.dV_p, &data.d2V_p, &data.d3V_p};
+    const Vector6* ref[4] = {&chain_data.V[n], &chain_data.dV[n], &chain_data.d2V[n], &chain_data.d3V[n]};
+    for (int d = 0; d < 4; ++d) wV.add(rel_err(*closed[d], *ref[d]));
+  }
+}
+
 TEST(Pkm, EveryLimbClosesTheLoopAtTheIkSolution) {
   Fixture f;
   PkmData data(f.model);
