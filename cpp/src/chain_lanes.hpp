@@ -1,9 +1,11 @@
-// Limbs of fewer than six one-DOF joints (planar 3-RRR, five-bar, Delta, redundant 4-RRR) as SIMD
-// lanes: limbs of equal structure form a group, one limb per lane (docs/performance.md "Limbs as
-// SIMD lanes", general models). The position IK stays the scalar Newton (limb_position_ik); the
-// lanes take what follows it: the left inverse J^+, dq .. d4q with the Jacobian derivatives and
-// the consistency checks, the body twists and wrenches with their derivatives, and the
-// projections J^+T Q, J^+T e_k with theirs.
+// Limbs of up to six one-DOF joints (planar 3-RRR, five-bar, Delta, redundant 4-RRR, hexapods of
+// limbs other than U-P-S such as 6-RUS) as SIMD lanes, in every model but the hexapod of six U-P-S
+// limbs (ups_lanes.hpp): limbs of equal structure form a group, one limb per lane
+// (docs/performance.md "Limbs as SIMD lanes", general models). The position IK stays scalar
+// (chain_position_ik.hpp); the lanes take what follows it: the left inverse J^+ (J^-1 for six
+// joints), dq .. d4q with the Jacobian derivatives and the consistency checks (fewer than six
+// joints), the body twists and wrenches with their derivatives, and the projections J^+T Q,
+// J^+T e_k with theirs.
 //
 // As for the U-P-S lanes (ups_lanes.hpp), the kernels (chain_lanes_kernel.inl) are compiled once
 // per instruction set in units that include no Eigen header; they see only these plain structs
@@ -14,7 +16,7 @@ namespace seapkm {
 namespace chain_lanes {
 
 constexpr int kLanes = 8;      // storage lanes per group (AVX-512 width)
-constexpr int kMaxJoints = 5;  // six-joint limbs stay on the scalar route
+constexpr int kMaxJoints = 6;
 constexpr int kMaxGroups = 4;  // more distinct limb structures: the scalar route
 
 // One group's constants: limbs of the same joint count, bodies with mass and actuated joints.

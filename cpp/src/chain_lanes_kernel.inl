@@ -201,7 +201,7 @@ void solve_chunk(const GroupModel& g, const double gravity[3], const SampleInput
   vd q1[kMaxJoints], q2[kMaxJoints], q3[kMaxJoints] = {}, q4[kMaxJoints] = {};
   v6 dJ[kMaxJoints], d2J[kMaxJoints], d3J[kMaxJoints], S[kMaxJoints], dS[kMaxJoints];
   solve_rates(Jp, n, Vp, q1);
-  ok &= consistent(J, n, Vp, q1, tol);
+  if (n < 6) ok &= consistent(J, n, Vp, q1, tol);
   {
     v6 T = zero6();
     for (int k = n - 1; k >= 0; --k) {
@@ -212,7 +212,7 @@ void solve_chunk(const GroupModel& g, const double gravity[3], const SampleInput
     v6 rhs = dVp;
     for (int k = 0; k < n; ++k) rhs -= q1[k] * dJ[k];
     solve_rates(Jp, n, rhs, q2);
-    ok &= consistent(J, n, rhs, q2, tol);
+    if (n < 6) ok &= consistent(J, n, rhs, q2, tol);
   }
   if (full) {
     v6 T = zero6();
@@ -224,7 +224,7 @@ void solve_chunk(const GroupModel& g, const double gravity[3], const SampleInput
     v6 rhs = d2Vp;
     for (int k = 0; k < n; ++k) rhs -= (2.0 * q2[k]) * dJ[k] + q1[k] * d2J[k];
     solve_rates(Jp, n, rhs, q3);
-    ok &= consistent(J, n, rhs, q3, tol);
+    if (n < 6) ok &= consistent(J, n, rhs, q3, tol);
     T = zero6();
     for (int k = n - 1; k >= 0; --k) {
       d3J[k] = k == n - 1 ? zero6() : ad(d2J[k], S[k]) + 2.0 * ad(dJ[k], dS[k]) + ad(J[k], T);
@@ -233,7 +233,7 @@ void solve_chunk(const GroupModel& g, const double gravity[3], const SampleInput
     rhs = d3Vp;
     for (int k = 0; k < n; ++k) rhs -= (3.0 * q3[k]) * dJ[k] + (3.0 * q2[k]) * d2J[k] + q1[k] * d3J[k];
     solve_rates(Jp, n, rhs, q4);
-    ok &= consistent(J, n, rhs, q4, tol);
+    if (n < 6) ok &= consistent(J, n, rhs, q4, tol);
   }
 
   // twists of the bodies with mass, base to tip (the ground at rest, gravity as its acceleration)

@@ -1,4 +1,4 @@
-// The position IK of a limb of fewer than six joints for the general-limb lanes (chain_lanes.cpp):
+// The position IK of a limb for the general-limb lanes (chain_lanes.cpp). Fewer than six joints:
 // the scalar route's Gauss-Newton (limb_inverse_kinematics.cpp), with each step from the n x n
 // normal equations J^T J step = J^T e by a Cholesky factor instead of the left inverse through a
 // 6 x 6 inverse of the identity-padded J^T J, which was the largest single cost of the general
@@ -10,6 +10,7 @@
 #include <cmath>
 
 #include "seapkm/algorithm/jacobian_derivatives.hpp"
+#include "seapkm/algorithm/limb_inverse_kinematics.hpp"
 
 namespace seapkm {
 
@@ -48,7 +49,10 @@ bool chain_lanes_position_ik(const PkmModel& model, PkmData& data, int l, const 
   const ChainModel& chain = model.limbs[l];
   ChainData& cd = data.limb[l];
   const int n = chain.n;
-  if (n > 5 || model.ups[l].valid) return false;
+  // six joints (J square: Newton by its LU) and U-P-S limbs (closed form): the scalar route's own
+  // position IK, so that both routes start from the same q; its diagnostics are left for the
+  // scalar route, which redoes the sample on failure
+  if (n == kPlatformDof || model.ups[l].valid) return limb_position_ik(model, data, l, options) == PkmStatus::ok;
   Vector6 q = data.q.col(l);
   double residual = INFINITY;
   for (int it = 0; it <= options.newton_max_iterations; ++it) {

@@ -1,6 +1,7 @@
-// Limbs of fewer than six joints as SIMD lanes (cpp/src/chain_lanes*): every lane kernel this CPU
-// supports against the scalar per-limb route on the shipped general models (examples/models) and
-// on the test builders' mechanisms with seeded random masses and trajectories, every output over
+// The general limb lanes (cpp/src/chain_lanes*): every lane kernel this CPU supports against the
+// scalar per-limb route on the shipped general models (examples/models), on the test builders'
+// mechanisms with seeded random masses and on hexapods of six-joint limbs other than U-P-S, over
+// trajectories, every output over
 // whole trajectories; determinism; the failures (which the lanes hand to the scalar route, so the
 // diagnostics are the scalar route's); and which models take these lanes.
 #include <functional>
@@ -115,6 +116,17 @@ std::vector<std::pair<std::string, PkmModel>> test_models() {
           }
       m.emplace_back(g.name + " seed " + std::to_string(seed), g.model());
     }
+  }
+  // hexapods of six-joint limbs without the closed form (P axes tilted off the legs: Newton by
+  // the square Jacobian), and with it in only some limbs (no U-P-S lanes then: mixed structures)
+  GoughStewartOptions tilted;
+  tilted.prismatic_tilt = 0.1;
+  m.emplace_back("tilted-P hexapod", make_gough_stewart(tilted).model());
+  {
+    GoughStewart gs = make_gough_stewart();
+    const GoughStewart gt = make_gough_stewart(tilted);
+    for (int l = 0; l < 6; l += 2) gs.limbs[l] = gt.limbs[l];
+    m.emplace_back("half-tilted hexapod", gs.model());
   }
   return m;
 }
@@ -248,17 +260,19 @@ TEST(ChainLanes, FailuresReportTheScalarRoutesDiagnosticsOnEveryPath) {
   }
 }
 
-TEST(ChainLanes, OnlyModelsOfLimbsOfFewerThanSixJointsTakeTheseLanes) {
+TEST(ChainLanes, EveryModelButTheUpsHexapodTakesTheseLanes) {
   for (const char* name : kShipped)
     EXPECT_TRUE(uses_chain_lanes(read_model_yaml(kModelDir + name + ".yaml").model)) << name;
   for (const GeneralModel& g : general_models()) EXPECT_TRUE(uses_chain_lanes(g.model())) << g.name;
-  // the U-P-S hexapod has its own lanes; six-joint limbs of other kinds stay scalar
+  // the U-P-S hexapod has its own lanes; six-joint limbs of other kinds take these
   const PkmModel torso = read_model_yaml(kModelDir + "recupera_torso.yaml").model;
   EXPECT_TRUE(uses_simd_lanes(torso));
   EXPECT_FALSE(uses_chain_lanes(torso));
   GoughStewartOptions tilted;
   tilted.prismatic_tilt = 0.1;
-  EXPECT_FALSE(uses_chain_lanes(make_gough_stewart(tilted).model()));
+  const PkmModel tilted_model = make_gough_stewart(tilted).model();
+  EXPECT_FALSE(uses_simd_lanes(tilted_model));
+  EXPECT_TRUE(uses_chain_lanes(tilted_model));
   // the planar 3-RRR's limbs share one group, the 4-RRR's four limbs too
   const PkmModel p4 = read_model_yaml(kModelDir + "planar_4rrr_redundant.yaml").model;
   ASSERT_NE(p4.chain_lane_model, nullptr);

@@ -1,8 +1,8 @@
 // Which route computes the limbs (docs/performance.md "Limbs as SIMD lanes"): SIMD lanes, one limb
 // per lane, compiled once per instruction set and chosen at run time, or the scalar per-limb
 // route. Two lane routes exist: the hexapod of six U-P-S limbs (closed-form IK in lanes) and the
-// general one for models whose limbs all have fewer than six joints (limbs of equal structure
-// grouped into lanes after a scalar Newton position IK). Other models take the scalar route.
+// general one for every other model (limbs of equal structure grouped into lanes after a scalar
+// position IK; at most 4 structures of at most 8 limbs each, else the scalar route).
 //
 // The choice is process-wide: on first use the environment variable SEAPKM_SIMD
 // (scalar | generic | sse2 | avx2 | avx512 | auto) or, unset or auto, the widest instruction set
@@ -25,8 +25,8 @@ bool set_simd_path(SimdPath path) noexcept;
 // Whether the model's limbs take the lane route (six U-P-S limbs of the same structure, one
 // actuated joint each, the hexapod's A u = b); false for every other model.
 bool uses_simd_lanes(const PkmModel& model) noexcept;
-// Whether the model's limbs take the general lanes (every limb of fewer than six joints); false for
-// the U-P-S hexapod, which has its own. Both say whether the model qualifies: with simd_path()
+// Whether the model's limbs take the general lanes; false for the U-P-S hexapod, which has its own,
+// and for models of more than 4 limb structures or 8 limbs of one structure. Both say whether the model qualifies: with simd_path()
 // scalar every model takes the scalar route.
 bool uses_chain_lanes(const PkmModel& model) noexcept;
 

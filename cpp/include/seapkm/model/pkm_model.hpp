@@ -119,8 +119,8 @@ class PkmModel {
   // The six limbs' constants as SIMD lanes (seapkm/algorithm/simd.hpp); null unless the model is a
   // hexapod of six U-P-S limbs of the same structure
   std::shared_ptr<const lanes::LaneModel> lane_model;
-  // Limbs of fewer than six joints, grouped by equal structure into SIMD lanes (cpp/src/chain_lanes.hpp);
-  // null unless every limb has at most five joints (and the model is not such a hexapod)
+  // The limbs grouped by equal structure into SIMD lanes (cpp/src/chain_lanes.hpp); null for the
+  // hexapod of six U-P-S limbs (lane_model), for more than 32 limbs or more than 4 limb structures
   std::shared_ptr<const chain_lanes::Model> chain_lane_model;
   ChainModel task_chain;  // massless P_x P_y P_z R_x R_y R_z chain: task coordinates -> platform motion
   // Directions the limbs leave free that no task coordinate describes, allowed because the
