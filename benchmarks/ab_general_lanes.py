@@ -23,13 +23,28 @@ sys.path.insert(0, os.path.join(ROOT, "examples", "cpp"))
 import export_text  # noqa: E402
 
 MODELS = {"planar_3rrr": "planar_3rrr_circle", "delta_3ruu": "delta_pick", "five_bar": "five_bar_circle",
-          "planar_4rrr_redundant": "planar_4rrr_circle", "recupera_torso": "torso_rehab"}
+          "planar_4rrr_redundant": "planar_4rrr_circle", "recupera_torso": "torso_rehab",
+          "tilted_torso": "torso_rehab"}
+
+
+def tilted_torso():
+    """The torso with every P axis turned 0.1 rad about its limb's first U axis: six-joint limbs
+    without the closed form (Newton), the general lanes' six-joint case."""
+    d = seapkm.load_model(os.path.join(ROOT, "examples", "models", "recupera_torso.yaml")).to_dict()
+    for limb in d["limbs"]:
+        u = np.array(limb["joints"][0]["axis"], float)
+        u /= np.linalg.norm(u)
+        p = np.array(limb["joints"][2]["axis"], float)
+        c, s = np.cos(0.1), np.sin(0.1)  # Rodrigues
+        limb["joints"][2]["axis"] = (c * p + s * np.cross(u, p) + (1 - c) * u.dot(p) * u).tolist()
+    return seapkm.model_from_dict(d)
 N = 10000
 
 
 def write_inputs(work):
     for m, t in MODELS.items():
-        model = seapkm.load_model(os.path.join(ROOT, "examples", "models", m + ".yaml"))
+        model = tilted_torso() if m == "tilted_torso" else seapkm.load_model(
+            os.path.join(ROOT, "examples", "models", m + ".yaml"))
         traj = seapkm.load_trajectory(os.path.join(ROOT, "examples", "trajectories", t + ".yaml"))
         tt = np.linspace(0.0, traj.times()[-1], N)
         d = os.path.join(work, m)
