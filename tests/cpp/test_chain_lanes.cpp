@@ -188,17 +188,21 @@ TEST(ChainLanes, EveryPathIsDeterministic) {
 TEST(ChainLanes, TrackedWarmStatesAreBitwiseThoseOfSolving) {
   // the threaded batch starts each chunk from track_limb_positions over the samples before it
   SimdPathGuard guard;
-  const PkmModel model = read_model_yaml(kModelDir + "delta_3ruu.yaml").model;
-  Rng rng(57);
-  const TaskTrajectory traj = small_motion(model, rng);
-  const std::vector<SimdPath> paths = scalar_then_lane_paths();
-  for (SimdPath p : paths) {
-    ASSERT_TRUE(set_simd_path(p));
-    PkmData solved(model), tracked(model);
-    for (int i = 0; i < 40; ++i) {
-      ASSERT_EQ(solve_task_sample(model, solved, traj(i * 0.01)), PkmStatus::ok);
-      ASSERT_EQ(track_limb_positions(model, tracked, traj(i * 0.01)), PkmStatus::ok);
-      ASSERT_TRUE(solved.q == tracked.q) << to_string(p) << " sample " << i;
+  GoughStewartOptions tilted;  // six-joint limbs: the scalar route's Newton inside the lanes
+  tilted.prismatic_tilt = 0.1;
+  const PkmModel models[2] = {read_model_yaml(kModelDir + "delta_3ruu.yaml").model, make_gough_stewart(tilted).model()};
+  for (const PkmModel& model : models) {
+    Rng rng(57);
+    const TaskTrajectory traj = small_motion(model, rng);
+    const std::vector<SimdPath> paths = scalar_then_lane_paths();
+    for (SimdPath p : paths) {
+      ASSERT_TRUE(set_simd_path(p));
+      PkmData solved(model), tracked(model);
+      for (int i = 0; i < 40; ++i) {
+        ASSERT_EQ(solve_task_sample(model, solved, traj(i * 0.01)), PkmStatus::ok);
+        ASSERT_EQ(track_limb_positions(model, tracked, traj(i * 0.01)), PkmStatus::ok);
+        ASSERT_TRUE(solved.q == tracked.q) << to_string(p) << " L " << model.L << " sample " << i;
+      }
     }
   }
 }
