@@ -66,6 +66,14 @@ struct UpsGeometry {
   double home_length = 0.0;                   // |s - b| at home
   Vector3 home_direction = Vector3::Zero();   // (s - b) / |s - b| at home, world
   double prismatic_sign = 1.0;                // +1 if the P axis points from b to s
+  // The second solution of a two-axis subproblem from the first, without trigonometry
+  // (docs/theory.md section 4, "The second branch"): where the two axes are perpendicular and the
+  // turned vector is perpendicular to the second, the other U solution is (q1 + pi, u_phi - q2)
+  // and the other S solution (q4 + pi, s_phi - q5, q6 + s_psi). Otherwise both are solved.
+  bool u_mirror = false;
+  double u_phi = 0.0;
+  bool s_mirror = false;
+  double s_phi = 0.0, s_psi = 0.0;
 };
 
 namespace lanes {
@@ -111,8 +119,8 @@ class PkmModel {
   // The six limbs' constants as SIMD lanes (seapkm/algorithm/simd.hpp); null unless the model is a
   // hexapod of six U-P-S limbs of the same structure
   std::shared_ptr<const lanes::LaneModel> lane_model;
-  // Limbs of fewer than six joints, grouped by equal structure into SIMD lanes (cpp/src/chain_lanes.hpp);
-  // null unless every limb has at most five joints (and the model is not such a hexapod)
+  // The limbs grouped by equal structure into SIMD lanes (cpp/src/chain_lanes.hpp); null for the
+  // hexapod of six U-P-S limbs (lane_model), for more than 32 limbs or more than 4 limb structures
   std::shared_ptr<const chain_lanes::Model> chain_lane_model;
   ChainModel task_chain;  // massless P_x P_y P_z R_x R_y R_z chain: task coordinates -> platform motion
   // Directions the limbs leave free that no task coordinate describes, allowed because the
