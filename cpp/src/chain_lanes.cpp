@@ -174,6 +174,8 @@ bool solve_limbs_chain_lanes(const PkmModel& model, PkmData& data, const PkmOpti
       for (int k = 0; k < n; ++k)
         for (int i = 0; i < 6; ++i) Jp(k, i) = o.J_plus[k][i][lane];
       data.limb_condition[l] = o.cond[lane];
+      for (int k = 0; k < g.n_dyn; ++k)
+        for (int i = 0; i < 6; ++i) cd.V[k][i] = o.V[k][i][lane];
       for (int k = 0; k < n; ++k) {
         cd.Q[k] = o.Q[0][k][lane];
         if (full) {

@@ -59,6 +59,7 @@ struct GroupOutput {
   double J_plus[kMaxJoints][6][kLanes];
   double cond[kLanes];
   double Q[3][kMaxJoints][kLanes];     // Q, dQ, d2Q
+  double V[kMaxJoints][6][kLanes];     // body twists of the bodies with mass (0 .. n_dyn - 1)
   double w[3][6][kLanes];              // J^+T Q and its derivatives
   double a[3][kMaxJoints][6][kLanes];  // J^+T e_k of actuated joint act_joint[j], derivatives
   int ok[kLanes];

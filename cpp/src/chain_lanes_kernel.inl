@@ -352,6 +352,8 @@ void solve_chunk(const GroupModel& g, const double gravity[3], const SampleInput
     st(out.Q[0][k] + o, Q[0][k]);
     st(out.Q[1][k] + o, Q[1][k]);
     st(out.Q[2][k] + o, Q[2][k]);
+    if (k < nd)
+      for (int i = 0; i < 6; ++i) st(out.V[k][i] + o, comp(V[k], i));
     sum += q1[k] * 0.0 + q2[k] * 0.0 + q3[k] * 0.0 + q4[k] * 0.0 + Q[0][k] * 0.0 + Q[1][k] * 0.0 + Q[2][k] * 0.0;
   }
   ok &= sum == 0.0;  // NaN or Inf anywhere makes the sum NaN

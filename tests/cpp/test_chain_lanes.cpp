@@ -58,6 +58,8 @@ std::vector<Block> sample_outputs(const PkmModel& model, const PkmData& d) {
     r.push_back({"dQ" + s, d.limb[l].dQ});
     r.push_back({"d2Q" + s, d.limb[l].d2Q});
     r.push_back({"J+" + s, Eigen::Map<const Eigen::VectorXd>(d.limb_J_inv[l].data(), 36)});
+    for (int k = 0; k < model.limb_dynamic_bodies[l]; ++k)  // the twists of the bodies with mass
+      r.push_back({"V" + s + "." + std::to_string(k), d.limb[l].V[k]});
   }
   r.push_back({"limb_condition", d.limb_condition});
   r.push_back({"b", d.b});
