@@ -204,8 +204,8 @@ class Solver:
 
 
 def format_csv_rows(data, threads: int | None = None) -> str:
-    """Rows of a (N, C) array as CSV lines, each number as "%.17g" writes it (in C++: about ten
-    times faster than numpy.savetxt, the same characters; on all cores unless threads says)."""
+    """Rows of a (N, C) array as CSV lines, each number as "%.17g" writes it (in C++ by
+    seapkm::format_g17, the same characters as numpy.savetxt; on all cores unless threads says)."""
     return format_csv_bytes(data, threads).decode("ascii")
 
 
