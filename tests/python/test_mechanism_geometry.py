@@ -23,6 +23,7 @@ import os
 import numpy as np
 import pytest
 import yaml
+from close_compare import assert_same_structure
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
@@ -461,28 +462,10 @@ def test_e_actuators_lock_the_task_motion(name):
 # --- shipped files ------------------------------------------------------------------------------------
 
 
-def assert_same_model(a, b, where=""):
-    """The same keys, strings and structure, numbers to 1e-12 relative: numpy's matrix products
-    round differently on CPUs with other SIMD extensions (the shipped 4-RRR's inertias differ in
-    the 16th digit between an AVX-512 and an AVX2 machine), while a stale file differs by far more."""
-    if isinstance(a, dict):
-        assert isinstance(b, dict) and a.keys() == b.keys(), where
-        for k in a:
-            assert_same_model(a[k], b[k], f"{where}.{k}")
-    elif isinstance(a, (list, tuple)):
-        assert isinstance(b, (list, tuple)) and len(a) == len(b), where
-        for i, (x, y) in enumerate(zip(a, b)):
-            assert_same_model(x, y, f"{where}[{i}]")
-    elif isinstance(a, float) or isinstance(b, float):
-        assert isinstance(b, (int, float)) and abs(a - b) <= 1e-12 * max(1.0, abs(a), abs(b)), (where, a, b)
-    else:
-        assert a == b, (where, a, b)
-
-
 @pytest.mark.parametrize("name", NAMES)
 def test_shipped_models_are_what_the_generator_builds(name):
     try:
-        assert_same_model(shipped_model(name), make.MODELS[name][0]())
+        assert_same_structure(shipped_model(name), make.MODELS[name][0]())
     except AssertionError as e:
         raise AssertionError(f"{CASES[name][0]} is stale: rerun make_mechanisms.py ({e})") from None
     assert make.MODELS[name][0]() == built(name)

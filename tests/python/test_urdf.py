@@ -21,6 +21,7 @@ pytest.importorskip("yourdfpy")  # the [urdf] extra (it brings lxml)
 from lxml import etree  # noqa: E402
 
 import seapkm  # noqa: E402
+from close_compare import assert_same_structure, assert_same_text  # noqa: E402
 from pkm_references import ROOT, TRAJ_DIR  # noqa: E402
 from seapkm.cli import EXIT_INPUT, EXIT_OK, main  # noqa: E402
 from seapkm.urdf import UrdfError, combine_inertials, model_from_urdf, model_to_urdf  # noqa: E402
@@ -74,10 +75,15 @@ def test_shipped_torso_urdf_gives_the_yaml_models_forces():
 def test_shipped_torso_files_are_the_exporters_output():
     """examples/urdf is `seapkm export-urdf examples/models/recupera_torso.yaml --out examples/urdf`."""
     text, closures = model_to_urdf(_model("recupera_torso"))
+    stale = "regenerate: seapkm export-urdf examples/models/recupera_torso.yaml --out examples/urdf"
     with open(TORSO_URDF, encoding="utf-8") as f:
-        assert f.read() == text, "regenerate: seapkm export-urdf examples/models/recupera_torso.yaml --out examples/urdf"
-    with open(TORSO_CLOSURES, encoding="utf-8") as f:
-        assert yaml.safe_load(f) == closures
+        shipped = f.read()
+    try:  # to rounding: the exporter's numbers come from numpy (close_compare.py)
+        assert_same_text(shipped, text)
+        with open(TORSO_CLOSURES, encoding="utf-8") as f:
+            assert_same_structure(yaml.safe_load(f), closures)
+    except AssertionError as e:
+        raise AssertionError(f"{stale} ({e})") from None
 
 
 @pytest.mark.parametrize("model_name,traj_name", EXAMPLES[1:])
