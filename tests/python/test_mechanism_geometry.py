@@ -23,6 +23,7 @@ import os
 import numpy as np
 import pytest
 import yaml
+from close_compare import assert_same_structure
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
@@ -463,7 +464,10 @@ def test_e_actuators_lock_the_task_motion(name):
 
 @pytest.mark.parametrize("name", NAMES)
 def test_shipped_models_are_what_the_generator_builds(name):
-    assert shipped_model(name) == make.MODELS[name][0](), f"{CASES[name][0]} is stale: rerun make_mechanisms.py"
+    try:
+        assert_same_structure(shipped_model(name), make.MODELS[name][0]())
+    except AssertionError as e:
+        raise AssertionError(f"{CASES[name][0]} is stale: rerun make_mechanisms.py ({e})") from None
     assert make.MODELS[name][0]() == built(name)
 
 
