@@ -301,54 +301,70 @@ def require_pyarrow(what: str = "the Parquet output"):
     return pyarrow, pyarrow.parquet
 
 
+class _WriterThread:
+    """One thread that runs a sink's writes in order while the next chunk is solved (the solver,
+    the formatter, pyarrow and file writes release the GIL; docs/performance.md "End to end").
+    At most MAX_PENDING chunks wait; a write's error surfaces at the next submit or at close."""
+
+    MAX_PENDING = 2
+
+    def __init__(self, name: str):
+        from concurrent.futures import ThreadPoolExecutor
+
+        self.executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix=name)
+        self.pending = collections.deque()
+
+    def submit(self, fn, *args) -> None:
+        while len(self.pending) >= self.MAX_PENDING:
+            self.pending.popleft().result()
+        self.pending.append(self.executor.submit(fn, *args))
+
+    def wait(self) -> None:
+        """Every submitted write done (raising the first error, if any)."""
+        while self.pending:
+            self.pending.popleft().result()
+
+    def shutdown(self) -> None:
+        """Stop the thread (after wait, or on an error: the pending writes finish or fail first,
+        so nothing writes to the file once it is closed)."""
+        for fut in self.pending:
+            fut.cancel()
+        self.executor.shutdown(wait=True)
+        self.pending.clear()
+
+
 class _CsvSink:
     """results.csv: the header, then each chunk's rows as "%.17g" writes them, formatted in C++ on
     the solver's threads (_core._CsvFormatter: straight from the columns, into reused buffers).
     Writing a chunk and hashing it (the SHA-256 of the manifest, so the file is not read back)
-    run on a writer thread while the next chunk is solved; both release the GIL
-    (docs/performance.md "End to end"). At most two chunks wait for the writer."""
-
-    MAX_PENDING = 2
+    run on the writer thread."""
 
     def __init__(self, f, threads):
-        from concurrent.futures import ThreadPoolExecutor
-
         self.f = f
         self.threads = 0 if threads is None else _threads(threads)
         self.header = False
         self.sha256 = hashlib.sha256()
         self.formatter = _core._CsvFormatter()
-        self.writer = ThreadPoolExecutor(max_workers=1, thread_name_prefix="seapkm-csv-writer")
-        self.pending = collections.deque()
+        self.writer = _WriterThread("seapkm-csv-writer")
 
     def _put(self, blocks) -> None:
         for b in blocks:
             self.f.write(b)
             self.sha256.update(b)
 
-    def _submit(self, blocks) -> None:
-        while len(self.pending) >= self.MAX_PENDING:
-            self.pending.popleft().result()  # a write error surfaces here
-        self.pending.append(self.writer.submit(self._put, blocks))
-
     def write(self, cols: dict) -> None:
         if not self.header:
-            self._submit([(",".join(cols.keys()) + "\n").encode("utf-8")])
+            self.writer.submit(self._put, [(",".join(cols.keys()) + "\n").encode("utf-8")])
             self.header = True
-        self._submit(self.formatter.format([np.asarray(c, dtype=float) for c in cols.values()], self.threads))
+        self.writer.submit(self._put, self.formatter.format([np.asarray(c, dtype=float) for c in cols.values()],
+                                                            self.threads))
 
     def close(self) -> None:
         """Wait for every chunk to be written (raising the writer's error, if any)."""
-        while self.pending:
-            self.pending.popleft().result()
+        self.writer.wait()
 
     def shutdown(self) -> None:
-        """Stop the writer thread (after close, or on an error: the pending writes finish or
-        fail first, so nothing writes to the file once it is closed)."""
-        for fut in self.pending:
-            fut.cancel()
-        self.writer.shutdown(wait=True)
-        self.pending.clear()
+        self.writer.shutdown()
 
     def digest(self) -> str:
         return self.sha256.hexdigest()
@@ -356,27 +372,41 @@ class _CsvSink:
 
 class _ParquetSink:
     """results.parquet: the same columns as results.csv, float64, one row group per chunk (so a
-    reader, like the writer, needs one chunk in memory at a time)."""
+    reader, like the writer, needs one chunk in memory at a time), encoded, compressed and
+    written on the writer thread (the chunk's arrays are the solver's fresh outputs, copied where
+    strided, so nothing the next chunk computes can change them)."""
 
     def __init__(self, f):
         self.pa, self.pq = require_pyarrow()
         self.f = f
-        self.writer = None
+        self.parquet = None
+        self.writer = _WriterThread("seapkm-parquet-writer")
 
-    def write(self, cols: dict) -> None:
-        table = self.pa.table({k: np.ascontiguousarray(v, dtype=np.float64) for k, v in cols.items()})
-        if self.writer is None:
+    def _put(self, table) -> None:
+        if self.parquet is None:
             # no dictionary encoding: float results almost never repeat, and trying costs 3/4 of
             # the write time (docs/performance.md "End to end")
-            self.writer = self.pq.ParquetWriter(self.f, table.schema, compression="zstd", use_dictionary=False)
-        self.writer.write_table(table)
+            self.parquet = self.pq.ParquetWriter(self.f, table.schema, compression="zstd", use_dictionary=False)
+        self.parquet.write_table(table)
+
+    def write(self, cols: dict) -> None:
+        self.writer.submit(self._put, self.pa.table({k: np.ascontiguousarray(v, dtype=np.float64)
+                                                     for k, v in cols.items()}))
 
     def close(self) -> None:
-        if self.writer is not None:
-            self.writer.close()  # the footer: without it the file is unreadable
+        self.writer.wait()
+        if self.parquet is not None:
+            self.parquet.close()  # the footer: without it the file is unreadable
+            self.parquet = None
 
     def shutdown(self) -> None:
-        pass
+        self.writer.shutdown()
+        if self.parquet is not None:  # after an error: close pyarrow's writer while the (discarded)
+            try:                      # file is open, not later from its finaliser
+                self.parquet.close()
+            except Exception:  # noqa: BLE001 - the error that stopped the run is the one to report
+                pass
+            self.parquet = None
 
     def digest(self):
         return None  # hashed from the file by write_manifest

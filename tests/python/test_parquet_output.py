@@ -102,3 +102,45 @@ def test_parquet_of_a_long_recording_in_bounded_memory(tmp_path):
     meta = pq.ParquetFile(tmp_path / "out" / "results.parquet").metadata
     assert meta.num_rows == 100_001 and meta.num_row_groups == 6
     print(f"peak RSS {peak_mb:.0f} MB")
+
+
+def test_a_write_error_on_the_parquet_writer_thread_reaches_the_caller(tmp_path, monkeypatch):
+    """The row groups are written on a writer thread (seapkm.solve._ParquetSink): its error (a full
+    disk) is raised by solve_to_parquet, the file is absent and no writer thread is left running;
+    without the error the file holds every chunk's rows, in order."""
+    import errno
+    import sys
+    import threading
+    import warnings
+
+    import seapkm
+
+    solve_module = sys.modules["seapkm.solve"]  # the module (seapkm.solve is also the function)
+
+    model, traj = seapkm.load_model(MODEL), seapkm.load_trajectory(TRAJ)
+    whole = tmp_path / "whole.parquet"
+    solve_module.solve_to_parquet(model, traj, str(whole), chunk=300)
+    t = pq.read_table(whole).column("t").to_numpy()
+    assert np.array_equal(t, np.arange(len(t)) / traj.rate)
+    calls = []
+    put = solve_module._ParquetSink._put
+
+    def failing_put(self, table):
+        calls.append(1)
+        if len(calls) == 3:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        put(self, table)
+
+    monkeypatch.setattr(solve_module._ParquetSink, "_put", failing_put)
+    out = tmp_path / "out"
+    out.mkdir()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # pyarrow's writer is closed, not left to its finaliser
+        with pytest.raises(OSError) as e:
+            solve_module.solve_to_parquet(model, traj, str(out / "results.parquet"), chunk=300)
+        import gc
+
+        gc.collect()
+    assert e.value.errno == errno.ENOSPC
+    assert os.listdir(out) == []  # neither the file nor its temporary
+    assert not [th for th in threading.enumerate() if th.name.startswith("seapkm-parquet-writer")]
