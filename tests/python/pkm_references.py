@@ -407,3 +407,20 @@ def solve_peak_rss_mb(tmp_path, *extra_args) -> float:
                           str(tmp_path / "out"), "--quiet", *extra_args], capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stderr
     return int(run.stdout.split()[-1]) / 1024
+
+
+def disk_full_on_call(monkeypatch, cls, method: str, n: int) -> None:
+    """Make the n-th call of cls.method (counting from 1, over all instances) raise ENOSPC, as a
+    full disk would; the other calls run as before (the sinks' writer-thread error tests)."""
+    import errno
+
+    calls = []
+    original = getattr(cls, method)
+
+    def failing(self, *args):
+        calls.append(1)
+        if len(calls) == n:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return original(self, *args)
+
+    monkeypatch.setattr(cls, method, failing)

@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 import seapkm
-from pkm_references import ROOT
+from pkm_references import ROOT, disk_full_on_call
 from seapkm import _core
 from seapkm.cli import main
 
@@ -102,16 +102,7 @@ def test_a_write_error_on_the_writer_thread_reaches_the_caller(tmp_path, monkeyp
     """An error of the writer thread (a full disk) is raised by solve_to_csv, the file is absent
     and no writer thread is left running."""
     model, traj = _torso()
-    calls = []
-    put = solve_module._CsvSink._put
-
-    def failing_put(self, blocks):
-        calls.append(1)
-        if len(calls) == 3:
-            raise OSError(errno.ENOSPC, "No space left on device")
-        put(self, blocks)
-
-    monkeypatch.setattr(solve_module._CsvSink, "_put", failing_put)
+    disk_full_on_call(monkeypatch, solve_module._CsvSink, "_put", 3)
     with pytest.raises(OSError) as e:
         solve_module.solve_to_csv(model, traj, str(tmp_path / "results.csv"), chunk=500)
     assert e.value.errno == errno.ENOSPC

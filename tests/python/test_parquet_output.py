@@ -12,7 +12,7 @@ import os
 import numpy as np
 import pytest
 
-from pkm_references import ROOT, TORSO_MODEL, solve_peak_rss_mb
+from pkm_references import ROOT, TORSO_MODEL, disk_full_on_call, solve_peak_rss_mb
 from seapkm.cli import EXIT_INPUT, main
 
 pq = pytest.importorskip("pyarrow.parquet")
@@ -122,16 +122,7 @@ def test_a_write_error_on_the_parquet_writer_thread_reaches_the_caller(tmp_path,
     solve_module.solve_to_parquet(model, traj, str(whole), chunk=300)
     t = pq.read_table(whole).column("t").to_numpy()
     assert np.array_equal(t, np.arange(len(t)) / traj.rate)
-    calls = []
-    put = solve_module._ParquetSink._put
-
-    def failing_put(self, table):
-        calls.append(1)
-        if len(calls) == 3:
-            raise OSError(errno.ENOSPC, "No space left on device")
-        put(self, table)
-
-    monkeypatch.setattr(solve_module._ParquetSink, "_put", failing_put)
+    disk_full_on_call(monkeypatch, solve_module._ParquetSink, "_put", 3)
     out = tmp_path / "out"
     out.mkdir()
     with warnings.catch_warnings():
