@@ -40,7 +40,7 @@ void sin_cos_jets(const Jet& phi, double s, double c, Jet& sin_jet, Jet& cos_jet
 }
 
 // Pose and body-twist derivatives of the task parameterisation in closed form (docs/theory.md
-// section 4, "Platform motion"): R = R_home Rx(a) Ry(b) Rz(c), r = r_home + (x, y, z),
+// section 4, "The task chain"): R = R_home Rx(a) Ry(b) Rz(c), r = r_home + (x, y, z),
 //   omega = da (cb cc, -cb sc, sb) + db (sc, cc, 0) + dc (0, 0, 1),   v = R^T dr,
 // omega's derivatives by jets of the products, v's by d/dt (R^T y) = -omega x (R^T y) + R^T dy.
 // The same values as the task chain's forward twist recursion, to rounding, at a fraction of

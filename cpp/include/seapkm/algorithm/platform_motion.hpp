@@ -1,7 +1,7 @@
 // Platform pose and body-twist derivatives from the model's task coordinates, a subset of
 // (x, y, z, a, b, c): position = home position + (x, y, z), R = R_home Rx(a) Ry(b) Rz(c), the
 // coordinates not in the task locked at 0. Exact, in closed form (docs/theory.md section 4,
-// "Platform motion"; the same values as the forward twist recursion of the virtual massless
+// "The task chain"; the same values as the forward twist recursion of the virtual massless
 // P P P R R R chain with joint values x(t), to rounding). For every model but the
 // 6-DOF, 6-actuator one, also the task screws H (V_p = H dx) and their time derivatives dH, d2H
 // (the task chain's terminal Jacobian and its derivatives, docs/theory.md section 9).
