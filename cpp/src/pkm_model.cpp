@@ -3,6 +3,7 @@
 #include "input_error.hpp"
 
 #include <algorithm>
+#include "seapkm/algorithm/limb_inverse_kinematics.hpp"
 #include "seapkm/model/pkm_topology.hpp"
 #include "chain_lanes_glue.hpp"
 #include "ups_lanes_glue.hpp"
@@ -72,34 +73,6 @@ std::optional<Vector3> terminal_joint_centre(const std::vector<JointSpec>& joint
   return centre;
 }
 
-// Angle about the unit axis e that turns p into q (components along e ignored)
-double turn_angle(const Vector3& e, const Vector3& p, const Vector3& q) {
-  const Vector3 pp = p - e * e.dot(p), qq = q - e * e.dot(q);
-  return std::atan2(e.dot(pp.cross(qq)), pp.dot(qq));
-}
-
-// The constants of the second IK branches (UpsGeometry, docs/theory.md section 4). The relations
-// hold exactly for exactly perpendicular axes; 1e-15 admits the rounding of unit vectors (a few
-// ulp) and keeps the second branch's error at that level, any larger deviation solves both.
-void set_mirror_branches(const std::vector<JointSpec>& j, UpsGeometry& g) {
-  constexpr double kPerpendicular = 1e-15;
-  const auto perpendicular = [](const Vector3& a, const Vector3& b) { return std::abs(a.dot(b)) <= kPerpendicular; };
-  const Vector3 &e1 = j[0].axis, &e2 = j[1].axis, &p = g.home_direction;
-  if (perpendicular(e1, e2) && perpendicular(p, e2)) {
-    g.u_mirror = true;
-    g.u_phi = turn_angle(e2, p, 2.0 * e1.dot(p) * e1 - p);  // exp(e2 phi) p = exp(e1 pi) p
-  }
-  const Vector3 &e4 = j[3].axis, &e5 = j[4].axis, &e6 = j[5].axis;
-  if (perpendicular(e4, e5) && perpendicular(e6, e5)) {
-    g.s_mirror = true;
-    g.s_phi = turn_angle(e5, e6, 2.0 * e4.dot(e6) * e4 - e6);
-    // exp(e4 pi) exp(e5 phi) keeps e6: a turn about e6 by psi
-    const Vector3 v = e6.unitOrthogonal();
-    const Vector3 w = axis_rotation(e5, g.s_phi) * v;
-    g.s_psi = turn_angle(e6, v, 2.0 * e4.dot(w) * e4 - w);  // exp(e pi) w = 2 (e . w) e - w
-  }
-}
-
 UpsGeometry detect_ups(const ChainModel& chain, const Pose& platform_home) {
   UpsGeometry g;
   if (chain.n != 6) return g;
@@ -126,7 +99,7 @@ UpsGeometry detect_ups(const ChainModel& chain, const Pose& platform_home) {
   g.home_length = len;
   g.home_direction = d;
   g.prismatic_sign = d.dot(j[2].axis) > 0.0 ? 1.0 : -1.0;
-  set_mirror_branches(j, g);
+  set_ups_second_branches(j, g);
   return g;
 }
 

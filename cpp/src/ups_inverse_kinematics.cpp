@@ -57,6 +57,28 @@ Vector3 rotate_back(const Vector3& e, double t, const Vector3& v) noexcept {
 
 }  // namespace
 
+// The relations of docs/theory.md section 4 ("The second branch") hold exactly for exactly
+// perpendicular axes; 1e-15 admits the rounding of unit vectors (a few ulp) and keeps the second
+// branch's error at that level, any larger deviation solves both branches.
+void set_ups_second_branches(const std::vector<JointSpec>& j, UpsGeometry& g) noexcept {
+  constexpr double kPerpendicular = 1e-15;
+  const auto perpendicular = [](const Vector3& a, const Vector3& b) { return std::abs(a.dot(b)) <= kPerpendicular; };
+  const auto turned_by_pi = [](const Vector3& e, const Vector3& v) -> Vector3 { return 2.0 * e.dot(v) * e - v; };
+  const Vector3 &e1 = j[0].axis, &e2 = j[1].axis, &p = g.home_direction;
+  if (perpendicular(e1, e2) && perpendicular(p, e2)) {
+    g.u_mirror = true;
+    g.u_phi = rotation_angle(e2, p, turned_by_pi(e1, p));  // exp(e2 phi) p = exp(e1 pi) p
+  }
+  const Vector3 &e4 = j[3].axis, &e5 = j[4].axis, &e6 = j[5].axis;
+  if (perpendicular(e4, e5) && perpendicular(e6, e5)) {
+    g.s_mirror = true;
+    g.s_phi = rotation_angle(e5, e6, turned_by_pi(e4, e6));
+    // exp(e4 pi) exp(e5 phi) keeps e6: a turn about e6 by psi
+    const Vector3 v = e6.unitOrthogonal();
+    g.s_psi = rotation_angle(e6, v, turned_by_pi(e4, axis_rotation(e5, g.s_phi) * v));
+  }
+}
+
 bool ups_position_ik(const ChainModel& chain, const UpsGeometry& ups, const Pose& platform_home,
                      const Pose& C_p, const Vector6& q_near, Vector6& q) noexcept {
   const auto& j = chain.joint_specs;

@@ -28,4 +28,8 @@ PkmStatus limb_derivative_ik(const PkmModel& model, PkmData& data, int l, const 
 bool ups_position_ik(const ChainModel& chain, const UpsGeometry& ups, const Pose& platform_home,
                      const Pose& C_p, const Vector6& q_near, Vector6& q) noexcept;
 
+// Sets ups.u_mirror, u_phi, s_mirror, s_phi, s_psi (the second branches without trigonometry)
+// from the limb's unit joint axes and ups.home_direction; called once when the model is built.
+void set_ups_second_branches(const std::vector<JointSpec>& joints, UpsGeometry& ups) noexcept;
+
 }  // namespace seapkm
